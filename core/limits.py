@@ -1,0 +1,196 @@
+"""Anatomical ranges of motion (SPEC section 8): check or clamp articulations.
+
+Angles are anatomical, measured from the anatomical position (arms hanging,
+palms forward), not from the neutral pose: an identity shoulder articulation
+(arm forward) is already 90 degrees of flexion.
+
+Ranges, in degrees: limbs from I. A. Kapandji, *The Physiology of the Joints*,
+vol. 1 (upper limb) and vol. 2 (lower limb), 6th ed., Churchill Livingstone
+2007-2010; the spine and neck from the American Academy of Orthopaedic
+Surgeons, *Joint Motion: Method of Measuring and Recording* (1965), as
+tabulated in C. C. Norkin and D. J. White, *Measurement of Joint Motion*.
+The root (``back``) orients the whole body and has no limit.
+
+Each joint's articulation is split into where its segment points (the swing:
+flexion/extension, abduction/adduction) and the turn about the segment
+(the twist: medial/lateral rotation, pronation/supination).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import quaternion as quat
+from .skeleton import side
+
+X, Y, Z = np.eye(3)
+_TOLERANCE = 1e-6  # degrees: round-off on a key exactly at a limit is not a violation
+
+
+@dataclass(frozen=True)
+class JointRange:
+    """A joint's range; a ball joint's maximum elevation depends on the plane it rises in."""
+
+    rest: tuple[float, float, float]  # segment direction in the neutral pose (parent axes)
+    front: tuple[float, float, float]  # where flexion moves the segment, anatomical position
+    twist: tuple[float, float]  # medial rotation / pronation positive
+    hinge: tuple[float, float] | None = None  # flexion range of a hinge joint
+    deviation: float = 0.0  # a hinge's sideways play
+    # A ball joint's limits by plane: abduction, flexion, adduction, extension.
+    planes: tuple[float, float, float, float] | None = None
+    anatomical: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)  # neutral -> anatomical
+
+
+_ARM_DOWN = tuple(quat.from_axis_angle(X, np.radians(-90.0)))
+
+RANGES: dict[str, JointRange] = {
+    "neck": JointRange((0, 0, 1), (0, 1, 0), (-45, 45), planes=(35, 80, 35, 25)),
+    "head": JointRange((0, 0, 1), (0, 1, 0), (-60, 60), planes=(45, 45, 45, 45)),
+    "shoulder": JointRange((0, 1, 0), (0, 1, 0), (-80, 100), planes=(180, 180, 30, 50),
+                           anatomical=_ARM_DOWN),
+    "elbow": JointRange((0, 1, 0), (0, 0, 1), (-90, 85), hinge=(0, 145), deviation=10),
+    "wrist": JointRange((0, 1, 0), (0, 0, 1), (-10, 10), planes=(15, 85, 45, 85)),
+    "hip": JointRange((0, 0, -1), (0, 1, 0), (-60, 40), planes=(45, 120, 30, 20)),
+    "knee": JointRange((0, 0, -1), (0, -1, 0), (-40, 30), hinge=(0, 140), deviation=10),
+    "ankle": JointRange((0, 0, -1), (0, 1, 0), (-20, 20), planes=(20, 30, 20, 50)),
+}
+
+NAMES = {
+    "neck": ("lateral flexion", "flexion", "lateral flexion", "extension", "rotation", "rotation"),
+    "head": ("lateral flexion", "flexion", "lateral flexion", "extension", "rotation", "rotation"),
+    "shoulder": ("abduction", "flexion", "adduction", "extension",
+                 "medial rotation", "lateral rotation"),
+    "elbow": (None, "flexion", None, "hyperextension", "pronation", "supination"),
+    "wrist": ("radial deviation", "flexion", "ulnar deviation", "extension",
+              "rotation", "rotation"),
+    "hip": ("abduction", "flexion", "adduction", "extension",
+            "medial rotation", "lateral rotation"),
+    "knee": (None, "flexion", None, "hyperextension", "medial rotation", "lateral rotation"),
+    "ankle": ("eversion", "dorsiflexion", "inversion", "plantarflexion", "rotation", "rotation"),
+}
+
+
+def joint_range(node: str) -> JointRange | None:
+    """The range of ``left_elbow``, ``neck`` ...; ``None`` for the unlimited root."""
+    return RANGES.get(node.removeprefix("left_").removeprefix("right_"))
+
+
+@dataclass(frozen=True)
+class _Frame:
+    """A joint's anatomical axes in its parent's frame."""
+
+    reference: np.ndarray
+    axis: np.ndarray  # the segment in the anatomical position
+    front: np.ndarray
+    lateral: np.ndarray
+    sign: int
+
+
+def _frame(node: str, spec: JointRange) -> _Frame:
+    reference = np.array(spec.anatomical)
+    sign = side(node) or 1
+    return _Frame(reference, quat.rotate(reference, np.array(spec.rest, dtype=float)),
+                  np.array(spec.front, dtype=float), sign * X, sign)
+
+
+def _decompose(q: np.ndarray, frame: _Frame):
+    """Segment direction ``d`` and twist angle (degrees, medial positive) of ``(..., 4)``."""
+    change = quat.multiply(q, quat.conjugate(frame.reference))  # anatomical -> current
+    direction = quat.rotate(change, frame.axis)
+    along = change[..., 1:] @ frame.axis
+    twist = np.degrees(2.0 * np.arctan2(along, change[..., 0]))
+    twist = (twist + 180.0) % 360.0 - 180.0
+    return direction, -twist * frame.sign
+
+
+def _plane_limit(plane: np.ndarray, spec: JointRange) -> np.ndarray:
+    abduction, flexion, adduction, extension = spec.planes
+    return np.interp(plane, [-180, -90, 0, 90, 180],
+                     [adduction, extension, abduction, flexion, adduction])
+
+
+def describe(node: str, q: np.ndarray) -> list[str]:
+    """Why each articulation in ``(n, 4)`` is out of range: '' where it is within."""
+    spec = joint_range(node)
+    q = np.atleast_2d(q)
+    if spec is None:
+        return [""] * len(q)
+    frame = _frame(node, spec)
+    names = NAMES[node.removeprefix("left_").removeprefix("right_")]
+    direction, twist = _decompose(q, frame)
+    problems: list[list[str]] = [[] for _ in range(len(q))]
+    if spec.hinge is not None:
+        flexion = np.degrees(np.arctan2(direction @ frame.front, direction @ frame.axis))
+        deviation = np.degrees(np.arcsin(np.clip(direction @ frame.lateral, -1, 1)))
+        low, high = spec.hinge
+        for i in np.flatnonzero(flexion > high + _TOLERANCE):
+            problems[i].append(f"{names[1]} {flexion[i]:.1f} deg exceeds {high:g}")
+        for i in np.flatnonzero(flexion < low - _TOLERANCE):
+            problems[i].append(f"{names[3]} {low - flexion[i]:.1f} deg (the joint "
+                               f"does not bend backward; range {low:g} to {high:g})")
+        for i in np.flatnonzero(np.abs(deviation) > spec.deviation + _TOLERANCE):
+            problems[i].append(f"sideways bend {abs(deviation[i]):.1f} deg exceeds "
+                               f"{spec.deviation:g} (a hinge bends in one plane)")
+    else:
+        elevation, plane, limit = _elevation(direction, frame, spec)
+        labels = np.array(names[:4])[np.round((plane % 360) / 90).astype(int) % 4]
+        labels = np.where(np.abs(plane) > 135, names[2], labels)
+        for i in np.flatnonzero(elevation > limit + _TOLERANCE):
+            problems[i].append(f"{labels[i]} {elevation[i]:.1f} deg exceeds {limit[i]:.0f}")
+    low, high = spec.twist
+    for i in np.flatnonzero(twist > high + _TOLERANCE):
+        problems[i].append(f"{names[4]} {twist[i]:.1f} deg exceeds {high:g}")
+    for i in np.flatnonzero(twist < low - _TOLERANCE):
+        problems[i].append(f"{names[5]} {-twist[i]:.1f} deg exceeds {-low:g}")
+    return ["; ".join(p) for p in problems]
+
+
+def _elevation(direction: np.ndarray, frame: _Frame, spec: JointRange):
+    elevation = np.degrees(np.arccos(np.clip(direction @ frame.axis, -1.0, 1.0)))
+    plane = np.degrees(np.arctan2(direction @ frame.front, direction @ frame.lateral))
+    return elevation, plane, _plane_limit(plane, spec)
+
+
+def clamp(node: str, q: np.ndarray) -> np.ndarray:
+    """The nearest in-range articulation (same plane, limited angles) for each of ``(n, 4)``."""
+    spec = joint_range(node)
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if spec is None:
+        return q
+    frame = _frame(node, spec)
+    direction, twist = _decompose(q, frame)
+    if spec.hinge is not None:
+        flexion = np.arctan2(direction @ frame.front, direction @ frame.axis)
+        flexion = np.clip(flexion, *np.radians(spec.hinge))
+        deviation = np.arcsin(np.clip(direction @ frame.lateral, -1, 1))
+        deviation = np.clip(deviation, -np.radians(spec.deviation), np.radians(spec.deviation))
+        target = np.cos(deviation)[:, None] * (
+            np.cos(flexion)[:, None] * frame.axis + np.sin(flexion)[:, None] * frame.front
+        ) + np.sin(deviation)[:, None] * frame.lateral
+    else:
+        elevation, plane, limit = _elevation(direction, frame, spec)
+        elevation = np.radians(np.minimum(elevation, limit))
+        sideways = direction - (direction @ frame.axis)[:, None] * frame.axis
+        length = np.linalg.norm(sideways, axis=1, keepdims=True)
+        unit = np.where(length > 1e-12, sideways / np.maximum(length, 1e-300), frame.front)
+        target = np.cos(elevation)[:, None] * frame.axis + np.sin(elevation)[:, None] * unit
+    twist = np.clip(twist, *spec.twist)
+    swing = _arc(frame.axis, target)
+    turn = quat.from_axis_angle(frame.axis, np.radians(-twist * frame.sign))
+    limited = quat.multiply(quat.multiply(swing, turn), frame.reference)
+    inside = np.array([not p for p in describe(node, q)])
+    return np.where(inside[:, None], q, limited)
+
+
+def _arc(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The shortest rotation taking unit ``a`` to each unit ``b``."""
+    half = a + b
+    length = np.linalg.norm(half, axis=-1, keepdims=True)
+    opposite = length[..., 0] < 1e-9
+    half = np.where(opposite[..., None], 0.0, half / np.maximum(length, 1e-300))
+    q = np.concatenate(((half @ a)[..., None], np.cross(a, half)), axis=-1)
+    pivot = np.cross(a, X if abs(a[0]) < 0.9 else Y)
+    flip = np.concatenate(([0.0], pivot / np.linalg.norm(pivot)))
+    return np.where(opposite[..., None], flip, q)

@@ -1,0 +1,268 @@
+"""Motions as data: the TOML format of SPEC section 6, and its evaluation.
+
+A motion file names key frames per joint; between keys the articulation is
+the SLERP of the two keys. The paper's two animations ship as motion files
+(``motions/``) and load through this same code as a user's own file.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import limits
+from . import quaternion as quat
+from .anthropometry import check_stature
+from .errors import ArmsAnimationError
+from .skeleton import INDEX, NODES
+
+BUILTIN_DIR = Path(__file__).with_name("motions")
+BUILTIN = ("bending", "lifting")
+_TOP_KEYS = {"name", "fps", "frames", "stature", "joints", "description"}
+_JOINT_KEYS = {"keys", "ease"}
+_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+MAX_FRAMES = 10_000_000  # far past any real take; guards memory against a typo
+
+
+@dataclass(frozen=True)
+class Track:
+    """One joint's keys: frames (1-based, strictly increasing) and unit quaternions."""
+
+    frames: np.ndarray
+    rotations: np.ndarray
+    ease: str = "linear"
+
+
+@dataclass(frozen=True)
+class Motion:
+    name: str
+    fps: float
+    frames: int
+    tracks: dict[str, Track] = field(default_factory=dict)
+    stature: float | None = None
+    source: str = "<motion>"
+
+
+def builtin_path(name: str) -> Path:
+    return BUILTIN_DIR / f"{name}.toml"
+
+
+def load(source: str | Path) -> Motion:
+    """A built-in name (``bending``, ``lifting``) or the path of a motion file."""
+    path = builtin_path(str(source)) if str(source) in BUILTIN else Path(source)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ArmsAnimationError(f"{path}: no such motion file") from None
+    except IsADirectoryError:
+        raise ArmsAnimationError(f"{path}: is a directory, not a motion file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ArmsAnimationError(f"{path}: cannot be read ({error})") from None
+    return parse(text, str(path))
+
+
+def parse(text: str, where: str = "<motion>") -> Motion:
+    """Check and convert a motion file's text; every error names the file and the key."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ArmsAnimationError(f"{where}: not valid TOML ({error})") from None
+    unknown = sorted(set(data) - _TOP_KEYS)
+    if unknown:
+        raise ArmsAnimationError(
+            f"{where}: unknown top-level key {unknown[0]!r} "
+            f"(expected {', '.join(sorted(_TOP_KEYS))})"
+        )
+    fps = check_fps(_require(data, "fps", where), f"{where}: fps")
+    frames = check_frames(_require(data, "frames", where), f"{where}: frames")
+    stature = data.get("stature")
+    if stature is not None:
+        stature = check_stature(stature, f"{where}: stature")
+    name = data.get("name", Path(where).stem)
+    if not isinstance(name, str) or not name.strip():
+        raise ArmsAnimationError(f"{where}: name must be a non-empty string")
+    joints = data.get("joints", {})
+    if not isinstance(joints, dict):
+        raise ArmsAnimationError(f"{where}: joints must be a table of [joints.NAME] sections")
+    tracks = {joint: _track(joint, spec, frames, f"{where}: joints.{joint}")
+              for joint, spec in joints.items()}
+    return Motion(name, fps, frames, tracks, stature, where)
+
+
+def _require(data: dict, key: str, where: str):
+    if key not in data:
+        raise ArmsAnimationError(f"{where}: missing required key {key!r}")
+    return data[key]
+
+
+def check_fps(value, where: str = "fps") -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) \
+            or value <= 0:
+        raise ArmsAnimationError(f"{where}: {value!r} must be a finite number > 0")
+    return float(value)
+
+
+def check_frames(value, where: str = "frames") -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= MAX_FRAMES:
+        raise ArmsAnimationError(
+            f"{where}: {value!r} must be a whole number from 2 to {MAX_FRAMES}"
+        )
+    return value
+
+
+def _track(joint: str, spec, frames: int, where: str) -> Track:
+    if joint not in INDEX:
+        raise ArmsAnimationError(f"{where}: unknown joint {joint!r} (known: {', '.join(NODES)})")
+    if not isinstance(spec, dict):
+        raise ArmsAnimationError(f"{where}: must be a table with keys = [...]")
+    unknown = sorted(set(spec) - _JOINT_KEYS)
+    if unknown:
+        raise ArmsAnimationError(f"{where}: unknown key {unknown[0]!r} (expected keys, ease)")
+    ease = spec.get("ease", "linear")
+    if ease not in ("linear", "smooth"):
+        raise ArmsAnimationError(f"{where}: ease {ease!r} must be 'linear' or 'smooth'")
+    keys = spec.get("keys")
+    if not isinstance(keys, list) or not keys:
+        raise ArmsAnimationError(f"{where}: keys must be a non-empty list of key tables")
+    key_frames, rotations = [], []
+    for number, key in enumerate(keys, start=1):
+        at = f"{where} key {number}"
+        frame, rotation = _key(key, frames, at)
+        if key_frames and frame <= key_frames[-1]:
+            raise ArmsAnimationError(
+                f"{at}: frame {frame} is not after the previous key's frame {key_frames[-1]} "
+                "(key frames must strictly increase)"
+            )
+        key_frames.append(frame)
+        rotations.append(rotation)
+    return Track(np.array(key_frames, dtype=float), np.array(rotations), ease)
+
+
+def _key(key, frames: int, at: str) -> tuple[int, np.ndarray]:
+    if not isinstance(key, dict):
+        raise ArmsAnimationError(f"{at}: must be a table with frame and axis/angle or quaternion")
+    unknown = sorted(set(key) - {"frame", "axis", "angle", "quaternion"})
+    if unknown:
+        raise ArmsAnimationError(
+            f"{at}: unknown field {unknown[0]!r} (expected frame, axis, angle or quaternion)"
+        )
+    frame = key.get("frame")
+    if isinstance(frame, bool) or not isinstance(frame, int):
+        raise ArmsAnimationError(f"{at}: frame must be a whole number, got {frame!r}")
+    if not 1 <= frame <= frames:
+        raise ArmsAnimationError(f"{at}: frame {frame} is outside 1..{frames}")
+    if "quaternion" in key:
+        if "axis" in key or "angle" in key:
+            raise ArmsAnimationError(f"{at}: give either quaternion or axis and angle, not both")
+        q = _vector(key["quaternion"], 4, "quaternion", at)
+        return frame, quat.normalize(q)
+    if "axis" not in key or "angle" not in key:
+        raise ArmsAnimationError(f"{at}: needs axis and angle (or quaternion)")
+    axis = key["axis"]
+    if isinstance(axis, str):
+        letter = axis.strip().upper()
+        sign = -1.0 if letter.startswith("-") else 1.0
+        letter = letter.lstrip("+-")
+        if letter not in _AXES:
+            raise ArmsAnimationError(f"{at}: axis {axis!r} must be X, Y, Z or [x, y, z]")
+        axis = sign * np.array(_AXES[letter])
+    else:
+        axis = _vector(axis, 3, "axis", at)
+    angle = key["angle"]
+    if isinstance(angle, bool) or not isinstance(angle, int | float) or not math.isfinite(angle):
+        raise ArmsAnimationError(f"{at}: angle {angle!r} must be a finite number of degrees")
+    return frame, quat.from_axis_angle(axis, math.radians(angle))
+
+
+def _vector(value, size: int, what: str, at: str) -> np.ndarray:
+    if not isinstance(value, list) or len(value) != size or not all(
+        isinstance(v, int | float) and not isinstance(v, bool) for v in value
+    ):
+        raise ArmsAnimationError(f"{at}: {what} must be a list of {size} numbers, got {value!r}")
+    vector = np.array(value, dtype=float)
+    if not np.all(np.isfinite(vector)):
+        raise ArmsAnimationError(f"{at}: {what} {value!r} is not finite")
+    if np.linalg.norm(vector) < 1e-9:
+        raise ArmsAnimationError(f"{at}: {what} {value!r} has zero length")
+    return vector
+
+
+def retime(motion: Motion, fps: float | None = None, frames: int | None = None) -> Motion:
+    """Override fps and/or frame count; keys move with them so the motion keeps its shape.
+
+    With only ``fps`` the duration is kept; with ``frames`` the keys stretch
+    over the new frame range.
+    """
+    new_fps = motion.fps if fps is None else check_fps(fps, "--fps")
+    if frames is not None:
+        new_frames = check_frames(frames, "--frames")
+    else:
+        new_frames = check_frames(round((motion.frames - 1) * new_fps / motion.fps) + 1,
+                                  f"--fps {new_fps:g} gives a frame count that")
+    scale = (new_frames - 1) / (motion.frames - 1)
+    tracks = {
+        joint: Track(1.0 + (track.frames - 1.0) * scale, track.rotations, track.ease)
+        for joint, track in motion.tracks.items()
+    }
+    return Motion(motion.name, new_fps, new_frames, tracks, motion.stature, motion.source)
+
+
+def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list[str]]:
+    """``(frames, 15, 4)`` articulations and the warnings of any clamping.
+
+    Keys and every frame between them are held to the anatomical range:
+    out of range is an error, or with ``clamp`` the nearest in-range pose.
+    """
+    result = quat.identity((motion.frames, len(NODES)))
+    warnings: list[str] = []
+    times = np.arange(1, motion.frames + 1, dtype=float)
+    for joint, track in motion.tracks.items():
+        where = f"{motion.source}: joints.{joint}"
+        keys = _limit_keys(joint, track, where, clamp, warnings)
+        values = _interpolate(track.frames, keys, times, track.ease)
+        problems = limits.describe(joint, values)
+        bad = [i for i, p in enumerate(problems) if p]
+        if bad and not clamp:
+            i = bad[0]
+            after = int(np.searchsorted(track.frames, times[i]))
+            raise ArmsAnimationError(
+                f"{where}: frame {i + 1}, between keys {after} and {after + 1}, "
+                f"leaves the anatomical range: {problems[i]} (pass --clamp to limit it)"
+            )
+        if bad:
+            warnings.append(f"{where}: {len(bad)} frame(s) between keys clamped to the "
+                            f"anatomical range (first: frame {bad[0] + 1}, {problems[bad[0]]})")
+            values = limits.clamp(joint, values)
+        result[:, INDEX[joint]] = values
+    return result, warnings
+
+
+def _limit_keys(joint: str, track: Track, where: str, clamp: bool, warnings: list[str]):
+    problems = limits.describe(joint, track.rotations)
+    for number, problem in enumerate(problems, start=1):
+        if not problem:
+            continue
+        at = f"{where} key {number} (frame {track.frames[number - 1]:g})"
+        if not clamp:
+            raise ArmsAnimationError(
+                f"{at}: outside the anatomical range: {problem} (pass --clamp to limit it)"
+            )
+        warnings.append(f"{at}: clamped to the anatomical range ({problem})")
+    return limits.clamp(joint, track.rotations) if any(problems) else track.rotations
+
+
+def _interpolate(key_frames: np.ndarray, keys: np.ndarray, times: np.ndarray,
+                 ease: str) -> np.ndarray:
+    """SLERP between consecutive keys at each frame; hold before the first and after the last."""
+    if len(key_frames) == 1:
+        return np.broadcast_to(keys[0], (len(times), 4)).copy()
+    segment = np.clip(np.searchsorted(key_frames, times, side="right") - 1, 0, len(keys) - 2)
+    start, end = key_frames[segment], key_frames[segment + 1]
+    p = np.clip((times - start) / (end - start), 0.0, 1.0)
+    if ease == "smooth":
+        p = p * p * (3.0 - 2.0 * p)
+    return quat.slerp(keys[segment], keys[segment + 1], p)

@@ -1,0 +1,55 @@
+"""The one path for the data: motion -> articulations -> positions.
+
+The CLI, the add-on and the headless scripts all call ``build``; only what
+they do with the result (a C3D file, Blender bones, frames) differs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import motion as motions
+from .anthropometry import DEFAULT_STATURE, check_stature, offsets
+from .model import positions
+
+
+@dataclass(frozen=True)
+class Animation:
+    name: str
+    fps: float
+    stature: float
+    articulations: np.ndarray  # (frames, 15, 4), unit quaternions [w, x, y, z]
+    positions: np.ndarray  # (frames, 15, 3), metres
+    offsets: np.ndarray  # (15, 3), metres: the neutral pose for this stature
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def frames(self) -> int:
+        return self.articulations.shape[0]
+
+
+def build(
+    source: str | Path | motions.Motion,
+    stature: float | None = None,
+    fps: float | None = None,
+    frames: int | None = None,
+    clamp: bool = False,
+) -> Animation:
+    """Load (a built-in name, a path or a parsed Motion), retime, limit, evaluate.
+
+    Stature: the argument, else the motion file's, else the default 1.75 m.
+    """
+    motion = source if isinstance(source, motions.Motion) else motions.load(source)
+    if fps is not None or frames is not None:
+        motion = motions.retime(motion, fps, frames)
+    if stature is not None:
+        height = check_stature(stature, "--stature")
+    else:
+        height = motion.stature or DEFAULT_STATURE
+    node_offsets = offsets(height)
+    articulations, warnings = motions.articulations(motion, clamp)
+    return Animation(motion.name, motion.fps, height, articulations,
+                     positions(articulations, node_offsets), node_offsets, tuple(warnings))

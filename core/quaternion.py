@@ -1,0 +1,161 @@
+"""Quaternions as numpy arrays of shape (..., 4), scalar first: ``[w, x, y, z]``.
+
+Every function broadcasts over leading axes, so a whole animation (frames x
+joints) is one call. Rotation follows the paper: ``v' = q v q^-1`` (eq. 2, 6);
+composition ``(p q) v (p q)^-1`` applies ``q`` first (eq. 3, 7).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+_PARALLEL = 0.9995  # above this |cos| SLERP falls back to normalised LERP
+
+
+def identity(shape: tuple[int, ...] = ()) -> np.ndarray:
+    """Identity quaternions of the given leading shape."""
+    q = np.zeros(shape + (4,))
+    q[..., 0] = 1.0
+    return q
+
+
+def multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
+    """Hamilton product ``p q`` (rotate by ``q``, then by ``p``)."""
+    p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
+    pw, px, py, pz = np.moveaxis(p, -1, 0)
+    qw, qx, qy, qz = np.moveaxis(q, -1, 0)
+    return np.stack(
+        (
+            pw * qw - px * qx - py * qy - pz * qz,
+            pw * qx + px * qw + py * qz - pz * qy,
+            pw * qy - px * qz + py * qw + pz * qx,
+            pw * qz + px * qy - py * qx + pz * qw,
+        ),
+        axis=-1,
+    )
+
+
+def conjugate(q: ArrayLike) -> np.ndarray:
+    """``[w, -v]``: the inverse of a unit quaternion."""
+    return np.asarray(q, dtype=float) * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def norm(q: ArrayLike) -> np.ndarray:
+    return np.linalg.norm(np.asarray(q, dtype=float), axis=-1)
+
+
+def inverse(q: ArrayLike) -> np.ndarray:
+    """``q^-1 = conj(q) / |q|^2`` (eq. 4), for any non-zero quaternion."""
+    q = np.asarray(q, dtype=float)
+    return conjugate(q) / np.sum(q * q, axis=-1, keepdims=True)
+
+
+def normalize(q: ArrayLike) -> np.ndarray:
+    """Scale to unit norm; callers refuse zero or non-finite input before this."""
+    q = np.asarray(q, dtype=float)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def from_axis_angle(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
+    """``[cos(a/2), sin(a/2) u]`` (eq. 5); ``angle`` in radians, ``axis`` any non-zero length."""
+    axis = np.asarray(axis, dtype=float)
+    unit = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    half = 0.5 * np.asarray(angle, dtype=float)[..., None]
+    return np.concatenate((np.cos(half), np.sin(half) * unit), axis=-1)
+
+
+def to_axis_angle(q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Unit axis and angle in [0, pi] (the shorter way round); identity gives axis X."""
+    q = normalize(q)
+    q = np.where(q[..., :1] < 0, -q, q)
+    vector = q[..., 1:]
+    sine = np.linalg.norm(vector, axis=-1)
+    angle = 2.0 * np.arctan2(sine, q[..., 0])
+    safe = np.where(sine[..., None] > 1e-12, vector / np.maximum(sine, 1e-300)[..., None], 0.0)
+    axis = np.where(sine[..., None] > 1e-12, safe, np.array([1.0, 0.0, 0.0]))
+    return axis, angle
+
+
+def rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
+    """``q [0, v] q^-1`` for unit ``q`` (eq. 2, 6), without building quaternion ``v``."""
+    q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+    w, u = q[..., :1], q[..., 1:]
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)
+
+
+def to_matrix(q: ArrayLike) -> np.ndarray:
+    """3x3 rotation matrices (..., 3, 3) of unit quaternions."""
+    w, x, y, z = np.moveaxis(normalize(q), -1, 0)
+    return np.stack(
+        (
+            np.stack((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)), -1),
+            np.stack((2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)), -1),
+            np.stack((2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)), -1),
+        ),
+        axis=-2,
+    )
+
+
+def from_matrix(m: ArrayLike) -> np.ndarray:
+    """Unit quaternions (w >= 0) of rotation matrices; Shepperd's method, stable everywhere."""
+    m = np.asarray(m, dtype=float)
+    trace = m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2]
+    # Four candidate solutions, each accurate where its pivot is largest.
+    candidates = np.stack(
+        (
+            np.stack((1 + trace, m[..., 2, 1] - m[..., 1, 2],
+                      m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]), -1),
+            np.stack((m[..., 2, 1] - m[..., 1, 2], 1 + 2 * m[..., 0, 0] - trace,
+                      m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0]), -1),
+            np.stack((m[..., 0, 2] - m[..., 2, 0], m[..., 0, 1] + m[..., 1, 0],
+                      1 + 2 * m[..., 1, 1] - trace, m[..., 1, 2] + m[..., 2, 1]), -1),
+            np.stack((m[..., 1, 0] - m[..., 0, 1], m[..., 0, 2] + m[..., 2, 0],
+                      m[..., 1, 2] + m[..., 2, 1], 1 + 2 * m[..., 2, 2] - trace), -1),
+        ),
+        axis=-2,
+    )
+    pivots = np.stack((trace, m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]), -1)
+    best = np.take_along_axis(candidates, np.argmax(pivots, -1)[..., None, None], -2)[..., 0, :]
+    q = normalize(best)
+    return np.where(q[..., :1] < 0, -q, q)
+
+
+def dot(p: ArrayLike, q: ArrayLike) -> np.ndarray:
+    return np.sum(np.asarray(p, dtype=float) * np.asarray(q, dtype=float), axis=-1)
+
+
+def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> np.ndarray:
+    """Spherical interpolation of unit quaternions on the shorter arc, ``t`` in [0, 1].
+
+    ``q`` and ``-q`` are one rotation, so ``q1`` is flipped into ``q0``'s
+    hemisphere; nearly parallel ends use normalised LERP, where ``sin`` would
+    divide by almost zero.
+    """
+    q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
+    t = np.asarray(t, dtype=float)[..., None]
+    cosine = dot(q0, q1)[..., None]
+    q1 = np.where(cosine < 0, -q1, q1)
+    cosine = np.abs(cosine)
+    theta = np.arccos(np.minimum(cosine, 1.0))
+    sine = np.sin(theta)
+    near = cosine > _PARALLEL
+    safe_sine = np.where(near, 1.0, sine)
+    w0 = np.where(near, 1.0 - t, np.sin((1.0 - t) * theta) / safe_sine)
+    w1 = np.where(near, t, np.sin(t * theta) / safe_sine)
+    q = w0 * q0 + w1 * q1
+    return np.where(near, normalize(q), q)
+
+
+def same_hemisphere(q: ArrayLike, axis: int = 0) -> np.ndarray:
+    """Flip signs along ``axis`` so each quaternion is within 90 degrees of the one before.
+
+    Blender interpolates the four channels separately; a sign jump between
+    neighbouring keys would spin the bone the long way round.
+    """
+    q = np.moveaxis(np.array(q, dtype=float), axis, 0)
+    flips = np.sum(q[1:] * q[:-1], axis=-1) < 0
+    signs = np.concatenate((np.ones((1,) + flips.shape[1:]), np.where(flips, -1.0, 1.0)))
+    signs = np.cumprod(signs, axis=0)
+    return np.moveaxis(q * signs[..., None], 0, axis)
