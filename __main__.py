@@ -1,0 +1,7 @@
+"""``python -m arms_animation``."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

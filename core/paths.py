@@ -1,0 +1,32 @@
+"""Checks on where output goes, made before any work so a typo costs nothing."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from .errors import ArmsAnimationError
+
+
+def check_output_path(path: str | os.PathLike, suffix: str = ".c3d") -> Path:
+    """Refuse an output path whose directory is missing or not writable, or a wrong suffix."""
+    target = Path(path)
+    if target.suffix.lower() != suffix:
+        raise ArmsAnimationError(f"{target}: the output file name must end in {suffix}")
+    if target.is_dir():
+        raise ArmsAnimationError(f"{target}: is a directory; give a file name ending in {suffix}")
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise ArmsAnimationError(f"{target}: the output directory {folder} does not exist")
+    try:  # a real probe: permission bits say nothing to root or on read-only mounts
+        handle, probe = tempfile.mkstemp(prefix=".arms-animation-", dir=folder)
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as error:
+        raise ArmsAnimationError(
+            f"{target}: the output directory {folder} is not writable ({error.strerror})"
+        ) from None
+    if target.exists() and not os.access(target, os.W_OK):
+        raise ArmsAnimationError(f"{target}: the existing file is not writable")
+    return target

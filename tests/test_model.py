@@ -1,0 +1,97 @@
+"""The tree, the neutral pose and the two evaluators (recursive reference vs vectorised)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from arms_animation.core import anthropometry, model, skeleton
+from arms_animation.core import quaternion as quat
+from arms_animation.core.errors import ArmsAnimationError
+
+
+def neutral(stature=1.75):
+    return model.positions(quat.identity((1, 15)), anthropometry.offsets(stature))[0]
+
+
+def at(points, node):
+    return points[..., skeleton.INDEX[node], :]
+
+
+def test_tree_is_the_papers():
+    assert len(skeleton.NODES) == 15
+    assert skeleton.CHILDREN["back"] == ("left_hip", "right_hip", "neck")
+    assert set(skeleton.CHILDREN["neck"]) == {"head", "left_shoulder", "right_shoulder"}
+    assert [n for n in skeleton.NODES if not skeleton.CHILDREN[n]] == [
+        "left_ankle", "right_ankle", "head", "left_wrist", "right_wrist"]
+    assert all(len(label) <= 16 for label in skeleton.LABELS)
+
+
+def test_neutral_pose_follows_spec_section_3():
+    p = neutral()
+    h = 1.75
+    assert np.allclose(at(p, "back"), 0)
+    assert np.allclose(at(p, "neck")[:2], 0) and at(p, "neck")[2] > 0
+    assert np.allclose(at(p, "head")[:2], 0) and at(p, "head")[2] > at(p, "neck")[2]
+    for s, sign in (("left", -1), ("right", 1)):
+        hip, knee, ankle = (at(p, f"{s}_{j}") for j in ("hip", "knee", "ankle"))
+        assert hip[2] < 0 and np.sign(hip[0]) == sign
+        assert np.isclose(abs(hip[0]), anthropometry.HIP_WIDTH * h / 2)
+        assert np.allclose(knee[:2], hip[:2]) and np.allclose(ankle[:2], hip[:2])
+        assert ankle[2] < knee[2] < hip[2]
+        shoulder, elbow, wrist = (at(p, f"{s}_{j}") for j in ("shoulder", "elbow", "wrist"))
+        assert np.isclose(shoulder[2], at(p, "neck")[2]) and np.sign(shoulder[0]) == sign
+        assert np.isclose(abs(shoulder[0]), anthropometry.SHOULDER_WIDTH * h / 2)
+        assert np.allclose(elbow, shoulder + anthropometry.UPPER_ARM * h * np.array([0, 1, 0]))
+        assert np.allclose(wrist, elbow + anthropometry.FOREARM * h * np.array([0, 1, 0]))
+
+
+def test_lengths_scale_with_stature():
+    assert np.allclose(neutral(2.0), neutral(1.0) * 2.0)
+
+
+@pytest.mark.parametrize("stature", [0, -1, 0.1, 3.5, float("nan"), float("inf")])
+def test_implausible_stature_is_refused(stature):
+    with pytest.raises(ArmsAnimationError, match="stature"):
+        anthropometry.offsets(stature)
+
+
+def test_articulation_moves_descendants_not_the_node():
+    q = quat.identity((1, 15))
+    q[0, skeleton.INDEX["left_elbow"]] = quat.from_axis_angle([1, 0, 0], np.pi / 2)
+    moved = model.positions(q, anthropometry.offsets())[0]
+    still = neutral()
+    changed = {skeleton.NODES[i] for i in np.flatnonzero(np.any(moved != still, axis=1))}
+    assert changed == {"left_wrist"}
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(1.0, 2.2))
+def test_vectorised_evaluator_agrees_with_the_recursive_reference(seed, stature):
+    rng = np.random.default_rng(seed)
+    frames = 20
+    articulations = quat.normalize(rng.normal(size=(frames, 15, 4)))
+    reference = model.HierarchicalModel(stature, frames).animate(articulations)
+    fast = model.positions(articulations, anthropometry.offsets(stature))
+    assert np.max(np.abs(fast - reference)) < 1e-9
+
+
+def test_vectorised_evaluator_agrees_across_chunks():
+    rng = np.random.default_rng(7)
+    frames = model._CHUNK + 5
+    articulations = quat.normalize(rng.normal(size=(frames, 15, 4)))
+    fast = model.positions(articulations, anthropometry.offsets())
+    picks = [0, model._CHUNK - 1, model._CHUNK, frames - 1]
+    reference = model.HierarchicalModel(frames=len(picks)).animate(articulations[picks])
+    assert np.max(np.abs(fast[picks] - reference)) < 1e-9
+
+
+def test_segment_lengths_survive_any_rotation():
+    rng = np.random.default_rng(3)
+    articulations = quat.normalize(rng.normal(size=(50, 15, 4)))
+    offsets = anthropometry.offsets()
+    p = model.positions(articulations, offsets)
+    for i, parent in enumerate(skeleton.PARENT_INDEX):
+        if parent >= 0:
+            lengths = np.linalg.norm(p[:, i] - p[:, parent], axis=1)
+            assert np.allclose(lengths, np.linalg.norm(offsets[i]))

@@ -1,0 +1,167 @@
+"""Motion files: the format of SPEC section 6, its interpolation, retiming and limits."""
+
+import textwrap
+
+import numpy as np
+import pytest
+
+from arms_animation.core import motion, pipeline, skeleton
+from arms_animation.core import quaternion as quat
+from arms_animation.core.errors import ArmsAnimationError
+
+
+def parse(body, head='fps = 25\nframes = 11\n'):
+    return motion.parse(head + textwrap.dedent(body), "test.toml")
+
+
+def elbow_angles(m, joint="left_elbow", **kw):
+    q = motion.articulations(m, **kw)[0][:, skeleton.INDEX[joint]]
+    return np.degrees(quat.to_axis_angle(q)[1])
+
+
+def test_spec_example_is_exactly_the_papers_bending():
+    spec_text = (motion.BUILTIN_DIR / "bending.toml").read_text()
+    from_file = motion.articulations(motion.parse(spec_text, "spec.toml"))[0]
+    p = 1 - np.abs(1 - 2 * np.arange(125) / 124)
+    q135 = quat.from_axis_angle([1, 0, 0], np.radians(135))
+    expected_left = quat.slerp(quat.identity(), q135, p)
+    expected_right = quat.slerp(q135, quat.identity(), p)
+    assert np.allclose(from_file[:, skeleton.INDEX["left_elbow"]], expected_left)
+    assert np.allclose(from_file[:, skeleton.INDEX["right_elbow"]], expected_right)
+
+
+def test_joints_not_listed_stay_identity():
+    q = motion.articulations(motion.load("bending"))[0]
+    others = [i for n, i in skeleton.INDEX.items() if n not in ("left_elbow", "right_elbow")]
+    assert np.allclose(q[:, others], quat.identity((125, 13)))
+
+
+def test_a_joint_holds_before_its_first_key_and_after_its_last():
+    m = parse("""
+        [joints.left_elbow]
+        keys = [{ frame = 4, axis = "X", angle = 30 }, { frame = 8, axis = "X", angle = 90 }]
+    """)
+    angles = elbow_angles(m)
+    assert np.allclose(angles[:4], 30) and np.allclose(angles[7:], 90)
+    assert np.allclose(angles[3:8], [30, 45, 60, 75, 90])
+
+
+def test_quaternion_keys_and_vector_axes_are_accepted():
+    m = parse("""
+        [joints.left_elbow]
+        keys = [{ frame = 1, quaternion = [2, 0, 0, 0] },
+                { frame = 11, axis = [3, 0, 0], angle = 100 }]
+    """)
+    assert np.allclose(elbow_angles(m), np.linspace(0, 100, 11))
+
+
+def test_smooth_ease_starts_and_ends_slowly():
+    m = parse("""
+        [joints.left_elbow]
+        ease = "smooth"
+        keys = [{ frame = 1, axis = "X", angle = 0 }, { frame = 11, axis = "X", angle = 100 }]
+    """)
+    angles = elbow_angles(m)
+    steps = np.diff(angles)
+    assert np.isclose(angles[5], 50) and angles[-1] == pytest.approx(100)
+    assert steps[0] < steps[4] and steps[-1] < steps[5]
+
+
+def test_retiming_by_frames_stretches_the_keys():
+    m = motion.retime(motion.load("bending"), frames=249)
+    angles = elbow_angles(m)
+    assert len(angles) == 249 and np.isclose(angles[124], 135) and np.isclose(angles[-1], 0)
+
+
+def test_retiming_by_fps_keeps_the_duration():
+    m = motion.retime(motion.load("bending"), fps=100)
+    assert m.frames == 497 and m.fps == 100
+    angles = elbow_angles(m)
+    assert np.isclose(angles[248], 135)
+
+
+def test_stature_from_the_file_is_used_unless_overridden(tmp_path):
+    path = tmp_path / "tall.toml"
+    path.write_text("fps = 25\nframes = 5\nstature = 2.0\n")
+    assert pipeline.build(path).stature == 2.0
+    assert pipeline.build(path, stature=1.5).stature == 1.5
+
+
+@pytest.mark.parametrize("body, message", [
+    ("[joints.left_elbow]\nkeys = [{ frame = 1, axis = 'X', angle = 180 }]",
+     r"test.toml: joints.left_elbow key 1 \(frame 1\): .*flexion 180.0 deg exceeds 145"),
+    ("[joints.right_elbow]\nkeys = [{ frame = 1, axis = 'X', angle = -20 }]",
+     "joints.right_elbow key 1.*does not bend backward"),
+    ("[joints.right_shoulder]\nkeys = [{ frame = 1, axis = 'X', angle = 180 }]",
+     "joints.right_shoulder key 1.*extension"),
+    ("[joints.left_knee]\nkeys = [{ frame = 1, axis = 'X', angle = 30 }]",
+     "joints.left_knee key 1.*backward"),
+])
+def test_keys_outside_the_anatomical_range_are_refused(body, message):
+    with pytest.raises(ArmsAnimationError, match=message):
+        motion.articulations(parse(body))
+
+
+def test_clamp_limits_out_of_range_keys_with_a_warning():
+    m = parse("[joints.left_elbow]\nkeys = [{ frame = 1, axis = 'X', angle = 170 }]")
+    angles = elbow_angles(m, clamp=True)
+    assert np.allclose(angles, 145)
+    assert "clamped" in motion.articulations(m, clamp=True)[1][0]
+
+
+def test_frames_between_in_range_keys_are_checked_too():
+    # arm up, then arm down a little behind: both legal, but the shorter arc
+    # between them (200 degrees the other way round) swings the arm back over the top
+    m = parse("""
+        [joints.right_shoulder]
+        keys = [{ frame = 1, axis = "X", angle = 90 }, { frame = 11, axis = "X", angle = -110 }]
+    """)
+    with pytest.raises(ArmsAnimationError, match="between keys 1 and 2"):
+        motion.articulations(m)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("fps = 25\nframes = 3\ncolour = 1\n", "unknown top-level key 'colour'"),
+    ("frames = 3\n", "missing required key 'fps'"),
+    ("fps = 0\nframes = 3\n", "fps: 0 must be a finite number > 0"),
+    ("fps = -25\nframes = 3\n", "fps"),
+    ("fps = nan\nframes = 3\n", "fps: nan"),
+    ("fps = inf\nframes = 3\n", "fps: inf"),
+    ("fps = 25\nframes = 1\n", "frames: 1 must be a whole number from 2"),
+    ("fps = 25\nframes = 2.5\n", "frames: 2.5"),
+    ("fps = 25\nframes = 3\nstature = 0\n", "stature"),
+    ("fps = 25\nframes = 3\nstature = 9\n", "not a plausible stature"),
+    ("fps = 25\nframes = 3\n[joints.left_finger]\nkeys = []\n", "unknown joint 'left_finger'"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nkeys = [{ frame = 4, axis = 'X', angle = 1 }]\n",
+     r"joints.neck key 1: frame 4 is outside 1..3"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nkeys = [{ frame = 2, axis = 'X', angle = 1 },"
+     " { frame = 2, axis = 'X', angle = 2 }]\n", "key 2: frame 2 is not after"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nkeys = [{ frame = 1, axis = [0, 0, 0], angle = 1 }]\n",
+     "key 1: axis .* has zero length"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nkeys = [{ frame = 1, axis = [nan, 0, 0], angle = 1 }]\n",
+     "key 1: axis .* is not finite"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nkeys = [{ frame = 1, axis = 'W', angle = 1 }]\n",
+     "axis 'W'"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nkeys = [{ frame = 1, quaternion = [0, 0, 0, 0] }]\n",
+     "quaternion .* has zero length"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nkeys = [{ frame = 1, quaternion = [1, nan, 0, 0] }]\n",
+     "quaternion .* is not finite"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nkeys = [{ frame = 1, axis = 'X', angle = nan }]\n",
+     "angle nan"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nkeys = [{ frame = 1, axis = 'X' }]\n",
+     "needs axis and angle"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nspeed = 2\nkeys = []\n", "unknown key 'speed'"),
+    ("fps = 25\nframes = 3\n[joints.neck]\nease = 'bouncy'\n"
+     "keys = [{ frame = 1, axis = 'X', angle = 1 }]\n", "ease 'bouncy'"),
+    ("fps = 25\nframes = 3\n[joints\n", "not valid TOML"),
+])
+def test_bad_motion_files_name_what_is_wrong(text, message):
+    with pytest.raises(ArmsAnimationError, match=message) as caught:
+        motion.parse(text, "test.toml")
+    assert str(caught.value).startswith("test.toml")
+    assert "\n" not in str(caught.value)
+
+
+def test_a_missing_motion_file_is_named(tmp_path):
+    with pytest.raises(ArmsAnimationError, match="no such motion file"):
+        motion.load(tmp_path / "nope.toml")
