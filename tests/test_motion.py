@@ -165,3 +165,15 @@ def test_bad_motion_files_name_what_is_wrong(text, message):
 def test_a_missing_motion_file_is_named(tmp_path):
     with pytest.raises(ArmsAnimationError, match="no such motion file"):
         motion.load(tmp_path / "nope.toml")
+
+
+def test_the_documented_example_loads_and_stays_in_range(tmp_path):
+    import re
+
+    doc = (motion.BUILTIN_DIR.parents[1] / "docs" / "motion-format.md").read_text()
+    example = re.search(r"```toml\n(.*?)```", doc, re.S).group(1)
+    path = tmp_path / "my_wave.toml"
+    path.write_text(example)
+    animation = pipeline.build(path)
+    assert (animation.name, animation.frames, animation.stature) == ("wave", 150, 1.8)
+    assert animation.warnings == ()

@@ -1,0 +1,42 @@
+# Two commands on a fresh machine with Python 3.11 and make:
+#   make demo   both paper animations as C3D, their figure frames as PNG, the extension zip
+#   make test   lint and the whole test suite (core and Blender)
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV ?= .venv
+PY := $(VENV)/bin/python
+OUT ?= out
+
+.PHONY: demo test test-bpy42 benchmark clean
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[test,blender]"
+	touch $@
+
+demo: $(VENV)/.installed
+	$(PY) -m arms_animation demo --out $(OUT)
+	$(PY) scripts/render_frames.py --motion bending --frames 1,67,108 --out $(OUT)/frames
+	$(PY) scripts/render_frames.py --motion lifting --frames 1,26,63,108 --out $(OUT)/frames
+	$(PY) scripts/build_extension.py --output-dir $(OUT)/extension
+
+test: $(VENV)/.installed
+	$(PY) -m ruff check .
+	$(PY) -m pytest
+
+# The same Blender tests against Blender 4.2 LTS (legacy Action.fcurves path).
+$(VENV)-bpy42/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)-bpy42
+	$(VENV)-bpy42/bin/python -m pip install --quiet --upgrade pip
+	$(VENV)-bpy42/bin/python -m pip install --quiet -e ".[test]" "bpy>=4.2,<4.3"
+	touch $@
+
+test-bpy42: $(VENV)-bpy42/.installed
+	$(VENV)-bpy42/bin/python -m pytest tests/blender
+
+benchmark: $(VENV)/.installed
+	$(PY) benchmarks/core_speed.py
+	$(PY) benchmarks/blender_speed.py
+
+clean:
+	rm -rf $(OUT) build dist wheels
