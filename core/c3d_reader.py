@@ -91,6 +91,7 @@ class C3DStructure:
     frame_bytes: int
     parameters: dict[str, dict[str, Parameter]] = field(repr=False)
     records: tuple[Parameter, ...] = field(repr=False)
+    layout: tuple[tuple[int, str], ...] = field(repr=False)  # (offset, group) of each record
     section_end: int = 0  # byte offset where the parameter section ends
 
     def get(self, group: str, name: str) -> Parameter | None:
@@ -126,6 +127,7 @@ def _walk_parameters(path: str, buf: bytes, start: int, end: int, processor: int
     Positions are indices into ``buf``; ``base`` turns them into file offsets for messages.
     """
     groups: dict[int, str] = {}
+    order: list[tuple[int, int]] = []  # (file offset, group id) of every record
     raw: list[tuple[int, str, int, tuple[int, ...], bytes, int]] = []
     pos = start
     while pos + 2 <= end:
@@ -142,6 +144,7 @@ def _walk_parameters(path: str, buf: bytes, start: int, end: int, processor: int
             raise _fail(path, f"parameter section is corrupt at byte {at} "
                         f"(record name {name!r} is not text)")
         name_s = name.decode("ascii").upper()
+        order.append((at, abs(gid)))
         offset = _u16(buf, name_end, processor)
         nxt = name_end + offset if offset else 0
         body = name_end + 2
@@ -187,7 +190,8 @@ def _walk_parameters(path: str, buf: bytes, start: int, end: int, processor: int
         p = Parameter(groups[gid], name_s, ptype, dims, data, pos, processor)
         params[groups[gid]].setdefault(name_s, p)
         records.append(p)
-    return params, tuple(records)
+    layout = tuple((off, groups.get(gid, "")) for off, gid in order)
+    return params, tuple(records), layout
 
 
 def inspect_c3d(path: str | os.PathLike) -> C3DStructure:
@@ -227,7 +231,8 @@ def inspect_c3d(path: str | os.PathLike) -> C3DStructure:
     data_block = _u16(head, 16, processor)
     hrate = decode_float(head[20:24], processor)
 
-    params, records = _walk_parameters(p, pbuf, 4, len(pbuf), processor, (pblock - 1) * BLOCK)
+    base = (pblock - 1) * BLOCK
+    params, records, layout = _walk_parameters(p, pbuf, 4, len(pbuf), processor, base)
     section_end = (pblock - 1) * BLOCK + len(pbuf)
     point = params.get("POINT")
     if point is None or "USED" not in point:
@@ -267,7 +272,8 @@ def inspect_c3d(path: str | os.PathLike) -> C3DStructure:
                     f"{point_count} points and {analog_values} analog values need "
                     f"{data_start + need} bytes, the file has {size}")
     return C3DStructure(p, size, processor, point_count, analog_values, first, frames, rate,
-                        scale < 0, data_start, frame_bytes, params, records, section_end)
+                        scale < 0, data_start, frame_bytes, params, records, layout,
+                        section_end)
 
 
 def _long_frame_count(p: str, params: dict, first: int, frames: int) -> int:
