@@ -1,0 +1,29 @@
+"""The Blender side: armature, figure, keys, C3D export, operators and the sidebar panel.
+
+``register``/``unregister`` add and remove every class, the File > Export
+entry and ``Scene.arms_animation``; disable then enable leaves nothing behind.
+"""
+
+from __future__ import annotations
+
+import bpy
+
+from . import operators, panel, properties
+
+_CLASSES = (properties.ArmsAnimationSettings, *operators.CLASSES, panel.VIEW3D_PT_arms_animation)
+
+
+def register() -> None:
+    for cls in _CLASSES:
+        bpy.utils.register_class(cls)
+    bpy.types.Scene.arms_animation = bpy.props.PointerProperty(
+        type=properties.ArmsAnimationSettings)
+    bpy.types.TOPBAR_MT_file_export.append(operators.menu_export)
+
+
+def unregister() -> None:
+    bpy.types.TOPBAR_MT_file_export.remove(operators.menu_export)
+    if hasattr(bpy.types.Scene, "arms_animation"):
+        del bpy.types.Scene.arms_animation
+    for cls in reversed(_CLASSES):
+        bpy.utils.unregister_class(cls)

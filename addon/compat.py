@@ -1,0 +1,74 @@
+"""The few places Blender 4.2 to 5.0 differ, kept in one module.
+
+- Actions: 4.4 brought slots and channelbags (``Action.fcurves`` is gone in
+  5.0); 4.2-4.3 keep F-curves on the action itself.
+- EEVEE's engine id is ``BLENDER_EEVEE_NEXT`` in 4.2-4.x, ``BLENDER_EEVEE`` in 5.0.
+- Video output: 5.0 asks for ``image_settings.media_type = 'VIDEO'`` before
+  ``file_format = 'FFMPEG'``.
+"""
+
+from __future__ import annotations
+
+import bpy
+
+LAYERED_ACTIONS = bpy.app.version >= (4, 4, 0)
+
+ENGINES = {"WORKBENCH": "BLENDER_WORKBENCH", "CYCLES": "CYCLES", "EEVEE": "BLENDER_EEVEE"}
+
+
+def engine_id(name: str) -> str:
+    """Blender's id of a render engine named WORKBENCH, CYCLES or EEVEE."""
+    available = {item.identifier for item in
+                 bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
+    if name == "EEVEE" and "BLENDER_EEVEE_NEXT" in available:
+        return "BLENDER_EEVEE_NEXT"
+    return ENGINES[name]
+
+
+def channels(obj: bpy.types.Object, action: bpy.types.Action):
+    """Assign ``action`` to ``obj``; return what holds its F-curves and groups.
+
+    That is the slot's channelbag (4.4+) or the action itself (4.2-4.3); both
+    have ``.fcurves`` and ``.groups``.
+    """
+    data = obj.animation_data or obj.animation_data_create()
+    data.action = action
+    if not LAYERED_ACTIONS:
+        return action
+    from bpy_extras.anim_utils import action_ensure_channelbag_for_slot
+
+    slot = data.action_slot
+    if slot is None:
+        slot = action.slots[0] if len(action.slots) else action.slots.new("OBJECT", obj.name)
+        data.action_slot = slot
+    return action_ensure_channelbag_for_slot(action, slot)
+
+
+def new_fcurve(bag, data_path: str, index: int, group: str) -> bpy.types.FCurve:
+    """One F-curve in the named group, on either action layout."""
+    if not LAYERED_ACTIONS:
+        return bag.fcurves.new(data_path, index=index, action_group=group)
+    fcurve = bag.fcurves.new(data_path, index=index)
+    fcurve.group = bag.groups.get(group) or bag.groups.new(group)
+    return fcurve
+
+
+def clear(bag) -> None:
+    """Remove every F-curve and group, so re-keying replaces rather than piles up."""
+    for fcurve in list(bag.fcurves):
+        bag.fcurves.remove(fcurve)
+    for group in list(bag.groups):
+        bag.groups.remove(group)
+
+
+def use_video_output(settings: bpy.types.ImageFormatSettings) -> None:
+    """Switch an output format to FFMPEG video."""
+    if "media_type" in settings.bl_rna.properties:
+        settings.media_type = "VIDEO"
+    settings.file_format = "FFMPEG"
+
+
+def use_image_output(settings: bpy.types.ImageFormatSettings, file_format: str = "PNG") -> None:
+    if "media_type" in settings.bl_rna.properties:
+        settings.media_type = "IMAGE"
+    settings.file_format = file_format
