@@ -81,7 +81,7 @@ def bpy_extension_tool() -> tuple[Path, Path]:
 def extension_command(blender: str | None) -> list[str]:
     """The command prefix of Blender's extension CLI (``build``/``validate`` follow)."""
     if blender:
-        return [blender, "--factory-startup", "--command", "extension"]
+        return [blender, "--command", "extension"]
     tool, _ = bpy_extension_tool()
     return [sys.executable, str(tool)]
 
@@ -96,7 +96,8 @@ def run_tool(cmd: list[str]) -> None:
     if proc.returncode != 0:
         lines = (proc.stderr.strip() or proc.stdout.strip()).splitlines()
         detail = lines[-1] if lines else f"exit status {proc.returncode}"
-        raise BuildError(f"{' '.join(cmd[-4:])} failed: {detail}")
+        step = next(arg for arg in cmd if arg in ("build", "validate"))
+        raise BuildError(f"extension {step} failed: {detail}")
 
 
 def build(
