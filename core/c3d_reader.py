@@ -25,7 +25,8 @@ from .errors import ArmsAnimationError
 BLOCK = 512
 _PROCESSORS = {84: "Intel", 85: "DEC", 86: "MIPS"}
 _TYPE_SIZES = {-1: 1, 1: 1, 2: 2, 4: 4}
-PROBE_TIMEOUT_S = 10.0
+PROBE_TIMEOUT_S = 10.0  # plus PROBE_BYTES_PER_S of reading time for big (valid) files
+PROBE_BYTES_PER_S = 10 * 1024**2
 PROBE_MEMORY_BYTES = 2 * 1024**3
 MAX_PARAMETER_BLOCKS = 255  # the count is one byte
 
@@ -304,7 +305,7 @@ def point_scale(s: C3DStructure) -> float:
 _PROBE = Path(__file__).with_name("c3d_probe.py")
 
 
-def probe_c3d(structure: C3DStructure, timeout: float = PROBE_TIMEOUT_S) -> dict[str, Any]:
+def probe_c3d(structure: C3DStructure, timeout: float | None = None) -> dict[str, Any]:
     """Read a checked file with ezc3d in a sandboxed child; return per-point ranges.
 
     The child is started by file path (not ``-m``) so it works whatever the
@@ -312,6 +313,8 @@ def probe_c3d(structure: C3DStructure, timeout: float = PROBE_TIMEOUT_S) -> dict
     this process's ``sys.path`` so it finds the same ezc3d and numpy.
     """
     p = structure.path
+    if timeout is None:  # the size was checked, so a big allowance means a big real file
+        timeout = PROBE_TIMEOUT_S + structure.size / PROBE_BYTES_PER_S
     layout = {
         "data_start": structure.data_start, "frames": structure.frame_count,
         "points": structure.point_count, "analog_values": structure.analog_values_per_frame,

@@ -182,8 +182,12 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
     frames, points = pos.shape[0], pos.shape[1]
     c = _build(pos, fps, labels, descriptions)
     folder = os.path.dirname(target)
-    fd, tmp = tempfile.mkstemp(prefix=".arms_", suffix=".tmp.c3d", dir=folder)
-    os.close(fd)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".arms_", suffix=".tmp.c3d", dir=folder)
+        os.close(fd)
+    except OSError as exc:
+        raise ArmsAnimationError(f"{target}: cannot create a file in {folder} "
+                                 f"({exc.strerror or exc})") from None
     try:
         try:
             c.write(tmp)
