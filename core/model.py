@@ -17,7 +17,7 @@ from . import quaternion as quat
 from .anthropometry import DEFAULT_STATURE, offsets
 from .skeleton import CHILDREN, INDEX, NODES, PARENT_INDEX
 
-_CHUNK = 8192  # frames per block in the fast path: keeps temporaries in cache
+_CHUNK = 4096  # frames per block in the fast path: keeps temporaries in cache
 
 
 def translate(offset: np.ndarray) -> np.ndarray:
@@ -79,19 +79,51 @@ def positions(articulations: np.ndarray, node_offsets: np.ndarray) -> np.ndarray
     out = np.empty((frames, len(NODES), 3))
     for start in range(0, frames, _CHUNK):
         block = articulations[start : start + _CHUNK]
-        out[start : start + _CHUNK] = _positions_block(block, node_offsets)
+        # (15, 4, frames): each quaternion component a contiguous row, so every
+        # operation below runs over plain 1-D arrays that fit in cache.
+        components = np.ascontiguousarray(block.transpose(1, 2, 0))
+        out[start : start + _CHUNK] = _positions_block(components, node_offsets).transpose(2, 0, 1)
     return out
 
 
-def _positions_block(articulations: np.ndarray, node_offsets: np.ndarray) -> np.ndarray:
-    frames = articulations.shape[0]
-    rotation = np.empty_like(articulations)  # global rotation of each node's frame
-    place = np.empty((frames, len(NODES), 3))
-    for i, parent in enumerate(PARENT_INDEX):  # parents come before their children
+def _positions_block(art: np.ndarray, node_offsets: np.ndarray) -> np.ndarray:
+    """The transform rule node by node (parents first), over the frames of one block."""
+    place = np.empty((len(NODES), 3, art.shape[2]))
+    rotation: dict[int, tuple[np.ndarray, ...]] = {}  # global rotation of nodes with children
+    for i, parent in enumerate(PARENT_INDEX):
         if parent < 0:
-            place[:, i] = node_offsets[i]
-            rotation[:, i] = articulations[:, i]
+            place[i] = node_offsets[i][:, None]
+            rotation[i] = tuple(art[i])
             continue
-        place[:, i] = place[:, parent] + quat.rotate(rotation[:, parent], node_offsets[i])
-        rotation[:, i] = quat.multiply(rotation[:, parent], articulations[:, i])
+        _rotate_offset(rotation[parent], node_offsets[i], out=place[i])
+        place[i] += place[parent]
+        if _HAS_CHILDREN[i]:
+            rotation[i] = _multiply(rotation[parent], tuple(art[i]))
     return place
+
+
+_HAS_CHILDREN = tuple(bool(CHILDREN[name]) for name in NODES)
+
+
+def _multiply(p: tuple[np.ndarray, ...], q: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
+    """Hamilton product on component arrays (the same formula as ``quaternion.multiply``)."""
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return (
+        pw * qw - px * qx - py * qy - pz * qz,
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+    )
+
+
+def _rotate_offset(q: tuple[np.ndarray, ...], v: np.ndarray, out: np.ndarray) -> None:
+    """``q v q^-1`` for one fixed offset ``v``: ``v + w t + u x t`` with ``t = 2 u x v``."""
+    w, x, y, z = q
+    vx, vy, vz = (float(c) for c in v)
+    tx = 2.0 * (y * vz - z * vy)
+    ty = 2.0 * (z * vx - x * vz)
+    tz = 2.0 * (x * vy - y * vx)
+    out[0] = vx + w * tx + (y * tz - z * ty)
+    out[1] = vy + w * ty + (z * tx - x * tz)
+    out[2] = vz + w * tz + (x * ty - y * tx)

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 _PARALLEL = 0.9995  # above this |cos| SLERP falls back to normalised LERP
+_BLOCK = 16384  # SLERP's block size in quaternions: its temporaries stay in cache
 
 
 def identity(shape: tuple[int, ...] = ()) -> np.ndarray:
@@ -131,21 +132,35 @@ def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> np.ndarray:
 
     ``q`` and ``-q`` are one rotation, so ``q1`` is flipped into ``q0``'s
     hemisphere; nearly parallel ends use normalised LERP, where ``sin`` would
-    divide by almost zero.
+    divide by almost zero. Long inputs go through in cache-sized blocks.
     """
     q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
-    t = np.asarray(t, dtype=float)[..., None]
-    cosine = dot(q0, q1)[..., None]
-    q1 = np.where(cosine < 0, -q1, q1)
-    cosine = np.abs(cosine)
-    theta = np.arccos(np.minimum(cosine, 1.0))
-    sine = np.sin(theta)
+    t = np.asarray(t, dtype=float)
+    shape = np.broadcast_shapes(q0.shape[:-1], q1.shape[:-1], t.shape)
+    rows = max(1, _BLOCK // max(1, int(np.prod(shape[1:]))))
+    if not shape or shape[0] <= rows:
+        return _slerp(q0, q1, t)
+    q0, q1 = np.broadcast_to(q0, shape + (4,)), np.broadcast_to(q1, shape + (4,))
+    t = np.broadcast_to(t, shape)
+    out = np.empty(shape + (4,))
+    for start in range(0, shape[0], rows):
+        block = slice(start, start + rows)
+        out[block] = _slerp(q0[block], q1[block], t[block])
+    return out
+
+
+def _slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
+    t = t[..., None]
+    cosine = np.sum(q0 * q1, axis=-1, keepdims=True)
+    sign = np.where(cosine < 0, -1.0, 1.0)  # the shorter arc
+    cosine = np.minimum(np.abs(cosine), 1.0)
+    theta = np.arccos(cosine)
     near = cosine > _PARALLEL
-    safe_sine = np.where(near, 1.0, sine)
-    w0 = np.where(near, 1.0 - t, np.sin((1.0 - t) * theta) / safe_sine)
-    w1 = np.where(near, t, np.sin(t * theta) / safe_sine)
+    inverse_sine = 1.0 / np.where(near, 1.0, np.sin(theta))
+    w0 = np.where(near, 1.0 - t, np.sin((1.0 - t) * theta) * inverse_sine)
+    w1 = np.where(near, t, np.sin(t * theta) * inverse_sine) * sign
     q = w0 * q0 + w1 * q1
-    return np.where(near, normalize(q), q)
+    return q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
 
 
 def same_hemisphere(q: ArrayLike, axis: int = 0) -> np.ndarray:

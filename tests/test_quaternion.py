@@ -136,3 +136,12 @@ def test_same_hemisphere_keeps_rotations_and_continuity(q):
     fixed = quat.same_hemisphere(q)
     assert np.all(np.sum(fixed[1:] * fixed[:-1], axis=-1) >= 0)
     assert np.allclose(np.abs(fixed), np.abs(q))
+
+
+def test_long_slerp_in_blocks_equals_one_pass():
+    rng = np.random.default_rng(5)
+    n = quat._BLOCK * 2 + 3
+    q0, q1 = quat.normalize(rng.normal(size=(n, 4))), quat.normalize(rng.normal(size=(n, 4)))
+    t = rng.random(n)
+    assert np.array_equal(quat.slerp(q0, q1, t), quat._slerp(q0, q1, t))
+    assert np.allclose(quat.slerp(q0[0], q1[0], t), quat._slerp(q0[0], q1[0], t))
