@@ -56,8 +56,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             _generate(args.motion, Path(args.output), args.stature, args.fps, args.frames,
                       args.clamp)
         elif args.command == "info":
-            from .core.c3d_reader import read_summary
-            from .core.info import format_summary
+            from .core.info import format_summary, read_summary
 
             print(format_summary(read_summary(args.file)))
         else:

@@ -1,0 +1,196 @@
+"""The command line as a user meets it: exit codes, one-line errors, files left alone."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SAMPLES = REPO.parent / "shared" / "samples"
+GOOD = 'fps = 25\nframes = 5\n[joints.left_elbow]\nkeys = [{ frame = 1, axis = "X", angle = 10 }]\n'
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "arms_animation", *map(str, args)],
+                          capture_output=True, text=True, timeout=120, cwd=cwd)
+
+
+def snapshot(folder: Path) -> dict:
+    return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_generate_writes_a_c3d_file(tmp_path):
+    out = tmp_path / "bending.c3d"
+    result = run("generate", "bending", "--output", out)
+    assert result.returncode == 0, result.stderr
+    assert out.stat().st_size > 0 and "125 frames at 25 fps" in result.stdout
+
+
+def test_generate_retimes_and_scales(tmp_path):
+    import ezc3d
+
+    out = tmp_path / "slow.c3d"
+    result = run("generate", "lifting", "-o", out, "--fps", "50", "--stature", "1.6")
+    assert result.returncode == 0, result.stderr
+    c3d = ezc3d.c3d(str(out))
+    assert c3d["parameters"]["POINT"]["RATE"]["value"][0] == 50
+    assert c3d["data"]["points"].shape[2] == 249
+
+
+def test_demo_writes_both_paper_animations(tmp_path):
+    result = run("demo", "--out", tmp_path / "new")
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in (tmp_path / "new").iterdir()) == ["bending.c3d", "lifting.c3d"]
+
+
+def test_clamp_warns_and_writes(tmp_path):
+    motion = tmp_path / "far.toml"
+    motion.write_text(GOOD.replace("angle = 10", "angle = 170"))
+    result = run("generate", motion, "-o", tmp_path / "far.c3d", "--clamp")
+    assert result.returncode == 0, result.stderr
+    assert result.stderr.startswith("warning:") and "clamped" in result.stderr
+
+
+@pytest.mark.parametrize("command", [[], ["generate"], ["info"], ["demo"]])
+def test_help_everywhere(command):
+    result = run(*command, "--help")
+    assert result.returncode == 0 and "usage:" in result.stdout
+
+
+BAD_MOTIONS = {
+    "not TOML": "fps = 25\nframes = [\n",
+    "unknown top-level key": GOOD + "tempo = 3\n",
+    "unknown joint": GOOD.replace("left_elbow", "left_thumb"),
+    "key frame out of range": GOOD.replace("frame = 1", "frame = 9"),
+    "keys not increasing": GOOD.replace(
+        'keys = [{ frame = 1, axis = "X", angle = 10 }]',
+        'keys = [{ frame = 3, axis = "X", angle = 10 }, { frame = 2, axis = "X", angle = 5 }]'),
+    "zero axis": GOOD.replace('axis = "X"', "axis = [0, 0, 0]"),
+    "NaN axis": GOOD.replace('axis = "X"', "axis = [nan, 1, 0]"),
+    "zero quaternion": GOOD.replace('axis = "X", angle = 10', "quaternion = [0, 0, 0, 0]"),
+    "NaN quaternion": GOOD.replace('axis = "X", angle = 10', "quaternion = [nan, 0, 0, 1]"),
+    "angle outside the anatomical range": GOOD.replace("angle = 10", "angle = 180"),
+    "elbow bent backward": GOOD.replace("angle = 10", "angle = -30"),
+    "fps zero": GOOD.replace("fps = 25", "fps = 0"),
+    "fps negative": GOOD.replace("fps = 25", "fps = -1"),
+    "fps infinite": GOOD.replace("fps = 25", "fps = inf"),
+    "frames below 2": GOOD.replace("frames = 5", "frames = 1").replace("frame = 1", "frame = 1"),
+    "stature zero": GOOD + "stature = 0\n",
+    "stature implausible": GOOD + "stature = 12\n",
+}
+
+
+@pytest.fixture
+def existing(tmp_path):
+    """An output file that is already there: bad input must leave it byte-identical."""
+    out = tmp_path / "out" / "result.c3d"
+    out.parent.mkdir()
+    out.write_bytes(b"precious earlier result")
+    return out
+
+
+def assert_refused(result, folder, before, *words):
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), result.stderr
+    assert "Traceback" not in result.stderr
+    for word in words:
+        assert word in lines[0], lines[0]
+    assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize("case", sorted(BAD_MOTIONS))
+def test_bad_motion_file(case, tmp_path, existing):
+    motion = tmp_path / "motion.toml"
+    motion.write_text(BAD_MOTIONS[case])
+    before = snapshot(tmp_path)
+    assert_refused(run("generate", motion, "-o", existing), tmp_path, before, "motion.toml")
+
+
+@pytest.mark.parametrize("args, word", [
+    (["--fps", "0"], "--fps"),
+    (["--fps", "-5"], "--fps"),
+    (["--fps", "nan"], "--fps"),
+    (["--fps", "inf"], "--fps"),
+    (["--frames", "1"], "--frames"),
+    (["--frames", "x"], "--frames"),
+    (["--stature", "0"], "--stature"),
+    (["--stature", "-1.7"], "--stature"),
+    (["--stature", "17"], "--stature"),
+])
+def test_bad_option(args, word, tmp_path, existing):
+    before = snapshot(tmp_path)
+    assert_refused(run("generate", "bending", "-o", existing, *args), tmp_path, before, word)
+
+
+def test_missing_motion_file(tmp_path, existing):
+    before = snapshot(tmp_path)
+    assert_refused(run("generate", tmp_path / "absent.toml", "-o", existing), tmp_path, before,
+                   "absent.toml")
+
+
+def test_output_directory_missing(tmp_path):
+    before = snapshot(tmp_path)
+    assert_refused(run("generate", "bending", "-o", tmp_path / "no" / "x.c3d"), tmp_path,
+                   before, "does not exist")
+
+
+@pytest.fixture
+def read_only_dir(tmp_path):
+    """A directory nobody can write to, root included (CI runs as root)."""
+    folder = tmp_path / "locked"
+    folder.mkdir()
+    (folder / "result.c3d").write_bytes(b"keep me")
+    if os.geteuid() == 0:
+        if subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode:
+            pytest.skip("cannot make a directory read-only for root here (chattr +i failed)")
+    else:
+        folder.chmod(0o555)
+    yield folder
+    if os.geteuid() == 0:
+        subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
+    folder.chmod(0o755)
+
+
+def test_output_directory_not_writable(read_only_dir):
+    before = snapshot(read_only_dir)
+    result = run("generate", "bending", "-o", read_only_dir / "new.c3d")
+    assert_refused(result, read_only_dir, before, "not writable")
+    result = run("generate", "bending", "-o", read_only_dir / "result.c3d")
+    assert_refused(result, read_only_dir, before)
+
+
+def test_wrong_output_suffix(tmp_path):
+    before = snapshot(tmp_path)
+    assert_refused(run("generate", "bending", "-o", tmp_path / "x.txt"), tmp_path, before, ".c3d")
+
+
+def test_unknown_command_is_one_line():
+    result = run("explode")
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_info_on_our_own_file(tmp_path):
+    out = tmp_path / "b.c3d"
+    run("generate", "bending", "-o", out)
+    result = run("info", out)
+    assert result.returncode == 0, result.stderr
+    for word in ("LWJC", "125", "25", "mm"):
+        assert word in result.stdout
+
+
+@pytest.mark.skipif(not SAMPLES.is_dir(), reason="../shared/samples is not beside this clone")
+@pytest.mark.parametrize("name", ["Empty.c3d", "badParameterOffset.c3d",
+                                  "bad_parameter_section.c3d"])
+def test_info_on_damaged_files(name):
+    result = run("info", SAMPLES / "bad" / name)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and name in lines[0]
+
+
+def test_info_on_a_missing_file(tmp_path):
+    result = run("info", tmp_path / "none.c3d")
+    assert result.returncode == 2 and result.stderr.startswith("error: ")
