@@ -173,6 +173,9 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
               descriptions: Sequence[str] = DESCRIPTIONS) -> None:
     """Write ``positions`` (frames, points, 3) in metres, NaN = invalid, as a C3D in mm.
 
+    An invalid sample (any NaN coordinate) is stored as 0, 0, 0 with residual -1,
+    the C3D convention every reader honours; valid samples get residual 0.
+
     Atomic: the target is replaced only by a file that has been read back and
     holds every frame; on any failure the target (if any) is left untouched.
     """
