@@ -72,3 +72,16 @@ def use_image_output(settings: bpy.types.ImageFormatSettings, file_format: str =
     if "media_type" in settings.bl_rna.properties:
         settings.media_type = "IMAGE"
     settings.file_format = file_format
+
+
+def fcurves(obj: bpy.types.Object) -> list[bpy.types.FCurve]:
+    """The F-curves animating ``obj`` through its assigned action (and slot)."""
+    data = obj.animation_data
+    if data is None or data.action is None:
+        return []
+    if not LAYERED_ACTIONS:
+        return list(data.action.fcurves)
+    from bpy_extras.anim_utils import action_get_channelbag_for_slot
+
+    bag = action_get_channelbag_for_slot(data.action, data.action_slot)
+    return list(bag.fcurves) if bag is not None else []

@@ -17,7 +17,7 @@ from .armature import neutral_positions
 FIGURE_NAME = "Arms Animation Figure"
 FIGURE_KEY = "arms_animation_figure"
 JOINT, STICK, HEAD = 0.022, 0.011, 0.065  # radii, fractions of stature
-COLOUR = (0.95, 0.45, 0.08, 1.0)
+COLOUR = (1.0, 0.42, 0.04, 1.0)
 
 
 def sphere(centre: np.ndarray, radius: float, rings: int = 8, segments: int = 12):

@@ -11,7 +11,7 @@ from mathutils import Vector
 from .figure import HEAD, material
 
 STAGE_KEY = "arms_animation_stage"  # custom property: camera, light or ground
-BACKGROUND = (0.03, 0.04, 0.06)
+BACKGROUND = (0.01, 0.012, 0.02)
 GROUND_COLOUR = (0.35, 0.36, 0.38, 1.0)
 BOX_KEY = "arms_animation_box"  # on the camera: the box it frames, low then high
 VIEW = Vector((1.0, 0.9, 0.35)).normalized()  # from the figure's front right, a little above
@@ -52,6 +52,7 @@ def build_stage(scene: bpy.types.Scene, positions: np.ndarray, stature: float) -
     _world(scene)
     shading = scene.display.shading
     shading.light, shading.color_type = "STUDIO", "MATERIAL"
+    scene.view_settings.view_transform = "Standard"  # plain colours, not AgX/Filmic's
 
 
 def reframe(scene: bpy.types.Scene) -> None:

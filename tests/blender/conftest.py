@@ -1,0 +1,36 @@
+"""Shared fixtures for the in-process Blender tests (skipped where bpy is missing)."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import pytest
+
+HAVE_BPY = importlib.util.find_spec("bpy") is not None
+
+
+@pytest.fixture
+def scene():
+    """A factory-empty scene with the add-on registered; unregistered afterwards."""
+    if not HAVE_BPY:
+        pytest.skip("bpy is not installed")
+    import arms_animation
+    import bpy
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    arms_animation.register()
+    try:
+        yield bpy.context.scene
+    finally:
+        arms_animation.unregister()
+
+
+@pytest.fixture
+def model(scene):
+    """The scene with a 1.75 m model built through the operator."""
+    import bpy
+
+    assert bpy.ops.arms_animation.create_model(stature=1.75) == {"FINISHED"}
+    from arms_animation.addon.armature import find_model
+
+    return find_model(scene)

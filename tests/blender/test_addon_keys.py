@@ -1,0 +1,107 @@
+"""The armature and its keys against the core (SPEC section 9)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+bpy = pytest.importorskip("bpy", reason="bpy is not installed")
+
+from arms_animation.addon import compat  # noqa: E402
+from arms_animation.addon.armature import STATURE_KEY, find_model, neutral_positions  # noqa: E402
+from arms_animation.addon.export import sample_positions  # noqa: E402
+from arms_animation.core.pipeline import build  # noqa: E402
+from arms_animation.core.skeleton import MAIN_CHILD, NODES, PARENTS  # noqa: E402
+
+
+def test_bones_follow_the_tree_and_the_neutral_pose(model):
+    heads = neutral_positions(1.75)
+    assert model[STATURE_KEY] == pytest.approx(1.75)
+    assert [b.name for b in model.data.bones] == list(NODES)
+    for i, (name, parent) in enumerate(zip(NODES, PARENTS, strict=True)):
+        bone = model.data.bones[name]
+        assert (bone.parent.name if bone.parent else None) == parent
+        assert np.allclose(bone.head_local, heads[i], atol=1e-6)
+        if name in MAIN_CHILD:
+            assert np.allclose(bone.tail_local, heads[NODES.index(MAIN_CHILD[name])], atol=1e-6)
+    for leaf, direction in (("head", (0, 0, 1)), ("left_wrist", (0, 1, 0)),
+                            ("right_ankle", (0, 0, -1))):
+        bone = model.data.bones[leaf]
+        assert np.allclose((bone.tail_local - bone.head_local).normalized(), direction, atol=1e-6)
+    assert all(p.rotation_mode == "QUATERNION" for p in model.pose.bones)
+
+
+@pytest.mark.parametrize("motion", ["BENDING", "LIFTING"])
+def test_every_bone_head_lands_on_the_core_position(model, motion):
+    scene = bpy.context.scene
+    assert bpy.ops.arms_animation.animate(motion=motion) == {"FINISHED"}
+    animation = build(motion.lower())
+    assert (scene.render.fps, scene.render.fps_base) == (25, 1.0)
+    assert (scene.frame_start, scene.frame_end) == (1, 125)
+    assert all(p.rotation_mode == "QUATERNION" for p in model.pose.bones)
+    heads = sample_positions(scene, model)
+    assert heads.shape == (125, 15, 3)
+    assert np.abs(heads - animation.positions).max() < 1e-4
+
+
+def test_keys_are_linear_one_per_frame_and_continuous(model):
+    bpy.ops.arms_animation.animate(motion="LIFTING")
+    curves = compat.fcurves(model)
+    assert len(curves) == 15 * 4
+    for curve in curves:
+        points = curve.keyframe_points
+        assert len(points) == 125
+        assert {p.interpolation for p in points} == {"LINEAR"}
+        frames = np.empty(250, dtype=np.float32)
+        points.foreach_get("co", frames)
+        assert np.array_equal(frames[0::2], np.arange(1, 126))
+    for name in NODES:
+        q = np.array([[c.evaluate(f) for c in curves if f'"{name}"' in c.data_path]
+                      for f in range(1, 126)])
+        assert np.all(np.sum(q[1:] * q[:-1], axis=1) > 0)  # same hemisphere as the key before
+
+
+def test_reanimating_reuses_the_one_action(model):
+    for motion in ("BENDING", "LIFTING", "BENDING"):
+        assert bpy.ops.arms_animation.animate(motion=motion) == {"FINISHED"}
+    assert len(bpy.data.actions) == 1
+    assert len(compat.fcurves(model)) == 60
+    heads = sample_positions(bpy.context.scene, model)
+    assert np.abs(heads - build("bending").positions).max() < 1e-4
+
+
+def test_recreating_replaces_the_model(model):
+    bpy.ops.arms_animation.animate(motion="BENDING")
+    assert bpy.ops.arms_animation.create_model(stature=1.6) == {"FINISHED"}
+    scene = bpy.context.scene
+    assert [o for o in scene.objects if o.type == "ARMATURE"] == [find_model(scene)]
+    assert find_model(scene)[STATURE_KEY] == pytest.approx(1.6)
+    assert len(bpy.data.actions) == 0
+    bpy.ops.arms_animation.animate(motion="LIFTING")
+    heads = sample_positions(scene, find_model(scene))
+    assert np.abs(heads - build("lifting", stature=1.6).positions).max() < 1e-4
+
+
+def test_a_motion_file_sets_a_non_integer_rate(model, tmp_path):
+    path = tmp_path / "slow.toml"
+    path.write_text('name = "slow"\nfps = 29.97\nframes = 10\n'
+                    '[joints.right_elbow]\nkeys = [{ frame = 1, axis = "X", angle = 0 },'
+                    ' { frame = 10, axis = "X", angle = 90 }]\n')
+    assert bpy.ops.arms_animation.animate(motion="FILE", filepath=str(path)) == {"FINISHED"}
+    scene = bpy.context.scene
+    assert scene.render.fps / scene.render.fps_base == pytest.approx(29.97, rel=1e-6)
+    assert (scene.frame_start, scene.frame_end) == (1, 10)
+    heads = sample_positions(scene, model)
+    assert np.abs(heads - build(path).positions).max() < 1e-4
+
+
+def test_register_twice_after_unregister(scene):
+    import arms_animation
+
+    arms_animation.unregister()
+    assert not hasattr(bpy.types.Scene, "arms_animation")
+    assert not hasattr(bpy.ops.arms_animation, "animate") or \
+        "animate" not in dir(bpy.ops.arms_animation)
+    arms_animation.register()
+    assert scene.arms_animation.motion == "BENDING"
+    assert bpy.ops.arms_animation.create_model(stature=1.7) == {"FINISHED"}
