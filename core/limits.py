@@ -102,55 +102,74 @@ def _decompose(q: np.ndarray, frame: _Frame):
     along = change[..., 1:] @ frame.axis
     twist = np.degrees(2.0 * np.arctan2(along, change[..., 0]))
     twist = (twist + 180.0) % 360.0 - 180.0
+    # a segment turned exactly against its axis has no defined twist: read it as none
+    twist = np.where(np.hypot(along, change[..., 0]) < 1e-9, 0.0, twist)
     return direction, -twist * frame.sign
 
 
-def _plane_limit(plane: np.ndarray, spec: JointRange) -> np.ndarray:
+_OVERHEAD = 15.0  # degrees: near a reachable pole (arm straight up) every plane is allowed
+
+
+def _plane_limit(plane: np.ndarray, elevation: np.ndarray, spec: JointRange) -> np.ndarray:
+    """The highest elevation allowed in each plane, interpolated between the table's planes.
+
+    All planes meet at the pole; where some plane reaches it (shoulder flexion
+    and abduction, 180), a cap around it is allowed from any side, so "arm
+    overhead, a little toward the head" is not read as 179 degrees of adduction.
+    """
     abduction, flexion, adduction, extension = spec.planes
-    return np.interp(plane, [-180, -90, 0, 90, 180],
-                     [adduction, extension, abduction, flexion, adduction])
+    limit = np.interp(plane, [-180, -90, 0, 90, 180],
+                      [adduction, extension, abduction, flexion, adduction])
+    if max(spec.planes) >= 180:
+        limit = np.where(elevation >= 180 - _OVERHEAD, 180.0, limit)
+    return limit
 
 
-def describe(node: str, q: np.ndarray) -> list[str]:
-    """Why each articulation in ``(n, 4)`` is out of range: '' where it is within."""
+def violations(node: str, q: np.ndarray) -> dict[int, str]:
+    """Which articulations of ``(n, 4)`` are out of range, and why; empty when all are within."""
     spec = joint_range(node)
     q = np.atleast_2d(q)
     if spec is None:
-        return [""] * len(q)
+        return {}
     frame = _frame(node, spec)
     names = NAMES[node.removeprefix("left_").removeprefix("right_")]
     direction, twist = _decompose(q, frame)
-    problems: list[list[str]] = [[] for _ in range(len(q))]
+    found: list[tuple[np.ndarray, object]] = []  # (mask, message for index i)
     if spec.hinge is not None:
         flexion = np.degrees(np.arctan2(direction @ frame.front, direction @ frame.axis))
         deviation = np.degrees(np.arcsin(np.clip(direction @ frame.lateral, -1, 1)))
         low, high = spec.hinge
-        for i in np.flatnonzero(flexion > high + _TOLERANCE):
-            problems[i].append(f"{names[1]} {flexion[i]:.1f} deg exceeds {high:g}")
-        for i in np.flatnonzero(flexion < low - _TOLERANCE):
-            problems[i].append(f"{names[3]} {low - flexion[i]:.1f} deg (the joint "
-                               f"does not bend backward; range {low:g} to {high:g})")
-        for i in np.flatnonzero(np.abs(deviation) > spec.deviation + _TOLERANCE):
-            problems[i].append(f"sideways bend {abs(deviation[i]):.1f} deg exceeds "
-                               f"{spec.deviation:g} (a hinge bends in one plane)")
+        found += [
+            (flexion > high + _TOLERANCE,
+             lambda i: f"{names[1]} {flexion[i]:.1f} deg exceeds {high:g}"),
+            (flexion < low - _TOLERANCE,
+             lambda i: f"{names[3]} {low - flexion[i]:.1f} deg (the joint does not bend "
+                       f"backward; range {low:g} to {high:g})"),
+            (np.abs(deviation) > spec.deviation + _TOLERANCE,
+             lambda i: f"sideways bend {abs(deviation[i]):.1f} deg exceeds "
+                       f"{spec.deviation:g} (a hinge bends in one plane)"),
+        ]
     else:
         elevation, plane, limit = _elevation(direction, frame, spec)
         labels = np.array(names[:4])[np.round((plane % 360) / 90).astype(int) % 4]
         labels = np.where(np.abs(plane) > 135, names[2], labels)
-        for i in np.flatnonzero(elevation > limit + _TOLERANCE):
-            problems[i].append(f"{labels[i]} {elevation[i]:.1f} deg exceeds {limit[i]:.0f}")
-    low, high = spec.twist
-    for i in np.flatnonzero(twist > high + _TOLERANCE):
-        problems[i].append(f"{names[4]} {twist[i]:.1f} deg exceeds {high:g}")
-    for i in np.flatnonzero(twist < low - _TOLERANCE):
-        problems[i].append(f"{names[5]} {-twist[i]:.1f} deg exceeds {-low:g}")
-    return ["; ".join(p) for p in problems]
+        found.append((elevation > limit + _TOLERANCE,
+                      lambda i: f"{labels[i]} {elevation[i]:.1f} deg exceeds {limit[i]:.0f}"))
+    lateral, medial = spec.twist
+    found += [
+        (twist > medial + _TOLERANCE,
+         lambda i: f"{names[4]} {twist[i]:.1f} deg exceeds {medial:g}"),
+        (twist < lateral - _TOLERANCE,
+         lambda i: f"{names[5]} {-twist[i]:.1f} deg exceeds {-lateral:g}"),
+    ]
+    bad = np.flatnonzero(np.logical_or.reduce([mask for mask, _ in found]))
+    return {int(i): "; ".join(say(i) for mask, say in found if mask[i]) for i in bad}
 
 
 def _elevation(direction: np.ndarray, frame: _Frame, spec: JointRange):
     elevation = np.degrees(np.arccos(np.clip(direction @ frame.axis, -1.0, 1.0)))
     plane = np.degrees(np.arctan2(direction @ frame.front, direction @ frame.lateral))
-    return elevation, plane, _plane_limit(plane, spec)
+    return elevation, plane, _plane_limit(plane, elevation, spec)
 
 
 def clamp(node: str, q: np.ndarray) -> np.ndarray:
@@ -161,6 +180,7 @@ def clamp(node: str, q: np.ndarray) -> np.ndarray:
         return q
     frame = _frame(node, spec)
     direction, twist = _decompose(q, frame)
+    turn = quat.from_axis_angle(frame.axis, np.radians(-twist * frame.sign))
     if spec.hinge is not None:
         flexion = np.arctan2(direction @ frame.front, direction @ frame.axis)
         flexion = np.clip(flexion, *np.radians(spec.hinge))
@@ -169,19 +189,33 @@ def clamp(node: str, q: np.ndarray) -> np.ndarray:
         target = np.cos(deviation)[:, None] * (
             np.cos(flexion)[:, None] * frame.axis + np.sin(flexion)[:, None] * frame.front
         ) + np.sin(deviation)[:, None] * frame.lateral
+        swing = _arc(frame.axis, target)
     else:
-        elevation, plane, limit = _elevation(direction, frame, spec)
-        elevation = np.radians(np.minimum(elevation, limit))
-        sideways = direction - (direction @ frame.axis)[:, None] * frame.axis
-        length = np.linalg.norm(sideways, axis=1, keepdims=True)
-        unit = np.where(length > 1e-12, sideways / np.maximum(length, 1e-300), frame.front)
-        target = np.cos(elevation)[:, None] * frame.axis + np.sin(elevation)[:, None] * unit
-    twist = np.clip(twist, *spec.twist)
-    swing = _arc(frame.axis, target)
-    turn = quat.from_axis_angle(frame.axis, np.radians(-twist * frame.sign))
+        swing = _limit_swing(quat.multiply(quat.multiply(q, quat.conjugate(frame.reference)),
+                                           quat.conjugate(turn)), frame, spec)
+    turn = quat.from_axis_angle(frame.axis, np.radians(-np.clip(twist, *spec.twist) * frame.sign))
     limited = quat.multiply(quat.multiply(swing, turn), frame.reference)
-    inside = np.array([not p for p in describe(node, q)])
-    return np.where(inside[:, None], q, limited)
+    outside = np.zeros(len(q), dtype=bool)
+    outside[list(violations(node, q))] = True
+    return np.where(outside[:, None], limited, q)
+
+
+def _limit_swing(swing: np.ndarray, frame: _Frame, spec: JointRange) -> np.ndarray:
+    """Cut a swing (a rotation about an axis across the segment) to the plane's elevation limit.
+
+    The plane comes from the swing's own axis, which stays defined even when the
+    segment points straight against its anatomical direction.
+    """
+    swing = np.where(swing[:, :1] < 0, -swing, swing)
+    sine = np.linalg.norm(swing[:, 1:], axis=1)
+    fallback = np.cross(frame.axis, frame.front)
+    pivot = np.where(sine[:, None] > 1e-12, swing[:, 1:] / np.maximum(sine, 1e-300)[:, None],
+                     fallback)
+    rise = np.cross(pivot, frame.axis)  # where the swing carries the segment
+    plane = np.degrees(np.arctan2(rise @ frame.front, rise @ frame.lateral))
+    elevation = np.degrees(2.0 * np.arctan2(sine, swing[:, 0]))
+    limit = _plane_limit(plane, elevation, spec)
+    return quat.from_axis_angle(pivot, np.radians(np.minimum(elevation, limit)))
 
 
 def _arc(a: np.ndarray, b: np.ndarray) -> np.ndarray:

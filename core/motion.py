@@ -224,8 +224,8 @@ def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list
         where = f"{motion.source}: joints.{joint}"
         keys = _limit_keys(joint, track, where, clamp, warnings)
         values = _interpolate(track.frames, keys, times, track.ease)
-        problems = limits.describe(joint, values)
-        bad = [i for i, p in enumerate(problems) if p]
+        problems = limits.violations(joint, values)
+        bad = sorted(problems)
         if bad and not clamp:
             i = bad[0]
             after = int(np.searchsorted(track.frames, times[i]))
@@ -242,17 +242,15 @@ def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list
 
 
 def _limit_keys(joint: str, track: Track, where: str, clamp: bool, warnings: list[str]):
-    problems = limits.describe(joint, track.rotations)
-    for number, problem in enumerate(problems, start=1):
-        if not problem:
-            continue
-        at = f"{where} key {number} (frame {track.frames[number - 1]:g})"
+    problems = limits.violations(joint, track.rotations)
+    for index, problem in sorted(problems.items()):
+        at = f"{where} key {index + 1} (frame {track.frames[index]:g})"
         if not clamp:
             raise ArmsAnimationError(
                 f"{at}: outside the anatomical range: {problem} (pass --clamp to limit it)"
             )
         warnings.append(f"{at}: clamped to the anatomical range ({problem})")
-    return limits.clamp(joint, track.rotations) if any(problems) else track.rotations
+    return limits.clamp(joint, track.rotations) if problems else track.rotations
 
 
 def _interpolate(key_frames: np.ndarray, keys: np.ndarray, times: np.ndarray,
