@@ -27,6 +27,7 @@ import numpy as np
 
 from .c3d_reader import inspect_c3d
 from .errors import ArmsAnimationError
+from .paths import check_output_path
 from .skeleton import DESCRIPTIONS, LABELS
 
 MAX_LABEL = 16  # SPEC section 7; C3D readers commonly allow 16 (older ones 4)
@@ -54,20 +55,6 @@ def _check_strings(kind: str, values: Sequence[str], limit: int, count: int) -> 
             raise ArmsAnimationError(
                 f"{kind[:-1]} {v[:40]!r} is {len(v)} characters long (at most {limit})")
     return values
-
-
-def _check_path(path: str | os.PathLike) -> str:
-    target = os.path.abspath(os.fspath(path))
-    if not target.lower().endswith(".c3d"):
-        raise ArmsAnimationError(f"{target}: output file name must end in .c3d")
-    folder = os.path.dirname(target)
-    if not os.path.isdir(folder):
-        raise ArmsAnimationError(f"{target}: directory {folder} does not exist")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise ArmsAnimationError(f"{target}: directory {folder} is not writable")
-    if os.path.isdir(target):
-        raise ArmsAnimationError(f"{target}: is a directory")
-    return target
 
 
 def _check(positions: np.ndarray, fps: float, labels: Sequence[str],
@@ -179,7 +166,7 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
     Atomic: the target is replaced only by a file that has been read back and
     holds every frame; on any failure the target (if any) is left untouched.
     """
-    target = _check_path(path)
+    target = os.path.abspath(check_output_path(path))
     pos, labels, descriptions = _check(positions, fps, labels, descriptions)
     fps = float(fps)
     frames, points = pos.shape[0], pos.shape[1]
@@ -200,6 +187,7 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
         if frames > HEADER_FRAME_LIMIT:
             _make_long(tmp, frames)
         _verify(tmp, target, frames, points, fps)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a C3D is an ordinary file
         os.replace(tmp, target)
     except OSError as exc:
         raise ArmsAnimationError(f"{target}: could not write ({exc.strerror or exc})") \
@@ -207,6 +195,12 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def _verify(tmp: str, target: str, frames: int, points: int, fps: float) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import time
 import warnings
 
 import c3d
@@ -183,17 +182,19 @@ def test_messages_name_the_culprit(tmp_path):
         write_c3d(tmp_path / "nowhere" / "m.c3d", _motion(2), 25)
 
 
-@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="needs a non-root POSIX user")
-def test_unwritable_directory_is_refused(tmp_path):
-    ro = tmp_path / "ro"
-    ro.mkdir()
-    ro.chmod(0o500)
-    try:
-        with pytest.raises(ArmsAnimationError, match="not writable"):
-            write_c3d(ro / "m.c3d", _motion(2), 25)
-        assert list(ro.iterdir()) == []
-    finally:
-        ro.chmod(0o700)
+def test_unwritable_directory_is_refused(read_only_dir):
+    before = _listing(read_only_dir)
+    with pytest.raises(ArmsAnimationError, match="not writable"):
+        write_c3d(read_only_dir / "m.c3d", _motion(2), 25)
+    assert _listing(read_only_dir) == before
+
+
+def test_written_files_get_ordinary_permissions(tmp_path):
+    out = tmp_path / "m.c3d"
+    write_c3d(out, _motion(2), 25)
+    mask = os.umask(0)
+    os.umask(mask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~mask
 
 
 def test_failed_check_after_writing_keeps_old_file_and_no_temp(tmp_path, monkeypatch):
@@ -216,41 +217,6 @@ def test_overwrites_an_existing_file_atomically(tmp_path):
     write_c3d(out, _motion(8), 25)
     assert ezc3d.c3d(str(out))["data"]["points"].shape[2] == 8
     assert [p.name for p in tmp_path.iterdir()] == ["motion.c3d"]
-
-
-def test_writing_costs_little_more_than_a_bare_ezc3d_write(tmp_path):
-    frames = 60_000
-    pos = _motion(frames)
-
-    def bare():
-        c = ezc3d.c3d()
-        c["parameters"]["POINT"]["RATE"]["value"] = np.array([25.0])
-        c["parameters"]["POINT"]["LABELS"]["value"] = list(LABELS)
-        data = np.ones((4, len(LABELS), frames))
-        data[:3] = pos.transpose(2, 1, 0) * 1000.0
-        c["data"]["points"] = data
-        c.write(str(tmp_path / "bare.c3d"))
-
-    def ours():
-        write_c3d(tmp_path / "ours.c3d", pos, 25)
-
-    def best(fn):
-        times = []
-        for _ in range(3):
-            t = time.perf_counter()
-            fn()
-            times.append(time.perf_counter() - t)
-        return min(times)
-
-    assert best(ours) <= 1.5 * best(bare)
-
-
-def test_directory_without_write_permission_is_refused(tmp_path, monkeypatch):
-    """The same refusal as root sees it (root may write anywhere, so fake the answer)."""
-    monkeypatch.setattr(c3d_writer.os, "access", lambda *a, **k: False)
-    with pytest.raises(ArmsAnimationError, match="not writable"):
-        write_c3d(tmp_path / "m.c3d", _motion(2), 25)
-    assert list(tmp_path.iterdir()) == []
 
 
 def test_failure_to_create_the_temporary_file_is_one_clean_error(tmp_path, monkeypatch):

@@ -1,6 +1,5 @@
 """The command line as a user meets it: exit codes, one-line errors, files left alone."""
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -135,23 +134,6 @@ def test_output_directory_missing(tmp_path):
     before = snapshot(tmp_path)
     assert_refused(run("generate", "bending", "-o", tmp_path / "no" / "x.c3d"), tmp_path,
                    before, "does not exist")
-
-
-@pytest.fixture
-def read_only_dir(tmp_path):
-    """A directory nobody can write to, root included (CI runs as root)."""
-    folder = tmp_path / "locked"
-    folder.mkdir()
-    (folder / "result.c3d").write_bytes(b"keep me")
-    if os.geteuid() == 0:
-        if subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode:
-            pytest.skip("cannot make a directory read-only for root here (chattr +i failed)")
-    else:
-        folder.chmod(0o555)
-    yield folder
-    if os.geteuid() == 0:
-        subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
-    folder.chmod(0o755)
 
 
 def test_output_directory_not_writable(read_only_dir):
