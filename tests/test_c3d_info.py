@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from arms_animation.core import c3d_reader
 from arms_animation.core.c3d_writer import write_c3d
 from arms_animation.core.errors import ArmsAnimationError

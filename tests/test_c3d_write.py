@@ -9,6 +9,7 @@ import c3d
 import ezc3d
 import numpy as np
 import pytest
+
 from arms_animation.core import c3d_writer
 from arms_animation.core.c3d_writer import write_c3d
 from arms_animation.core.errors import ArmsAnimationError
