@@ -137,21 +137,19 @@ def slerp(q0: ArrayLike, q1: ArrayLike, t: ArrayLike) -> np.ndarray:
     q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
     t = np.asarray(t, dtype=float)
     shape = np.broadcast_shapes(q0.shape[:-1], q1.shape[:-1], t.shape)
-    rows = max(1, _BLOCK // max(1, int(np.prod(shape[1:]))))
-    if not shape or shape[0] <= rows:
-        return _slerp(q0, q1, t)
-    q0, q1 = np.broadcast_to(q0, shape + (4,)), np.broadcast_to(q1, shape + (4,))
-    t = np.broadcast_to(t, shape)
-    out = np.empty(shape + (4,))
-    for start in range(0, shape[0], rows):
-        block = slice(start, start + rows)
+    q0 = np.broadcast_to(q0, shape + (4,)).reshape(-1, 4)
+    q1 = np.broadcast_to(q1, shape + (4,)).reshape(-1, 4)
+    t = np.broadcast_to(t, shape).reshape(-1)
+    out = np.empty((len(t), 4))
+    for start in range(0, len(t), _BLOCK):
+        block = slice(start, start + _BLOCK)
         out[block] = _slerp(q0[block], q1[block], t[block])
-    return out
+    return out.reshape(shape + (4,))
 
 
 def _slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
-    t = t[..., None]
-    cosine = np.sum(q0 * q1, axis=-1, keepdims=True)
+    """``(n, 4)`` ends, ``(n,)`` fractions: Shoemake's formula with the LERP fallback."""
+    cosine = np.einsum("ij,ij->i", q0, q1)
     sign = np.where(cosine < 0, -1.0, 1.0)  # the shorter arc
     cosine = np.minimum(np.abs(cosine), 1.0)
     theta = np.arccos(cosine)
@@ -159,8 +157,10 @@ def _slerp(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
     inverse_sine = 1.0 / np.where(near, 1.0, np.sin(theta))
     w0 = np.where(near, 1.0 - t, np.sin((1.0 - t) * theta) * inverse_sine)
     w1 = np.where(near, t, np.sin(t * theta) * inverse_sine) * sign
-    q = w0 * q0 + w1 * q1
-    return q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
+    q = w0[:, None] * q0 + w1[:, None] * q1
+    if near.any():  # only LERP leaves the unit sphere
+        q[near] /= np.linalg.norm(q[near], axis=1, keepdims=True)
+    return q
 
 
 def same_hemisphere(q: ArrayLike, axis: int = 0) -> np.ndarray:

@@ -144,4 +144,6 @@ def test_long_slerp_in_blocks_equals_one_pass():
     q0, q1 = quat.normalize(rng.normal(size=(n, 4))), quat.normalize(rng.normal(size=(n, 4)))
     t = rng.random(n)
     assert np.array_equal(quat.slerp(q0, q1, t), quat._slerp(q0, q1, t))
-    assert np.allclose(quat.slerp(q0[0], q1[0], t), quat._slerp(q0[0], q1[0], t))
+    one_start = quat.slerp(q0[0], q1, t)  # broadcasting one start over every row
+    assert np.allclose(one_start, quat._slerp(np.broadcast_to(q0[0], q1.shape), q1, t))
+    assert quat.slerp(q0[0], q1[0], 0.5).shape == (4,)

@@ -1,0 +1,139 @@
+"""Core speed: evaluator, SLERP, C3D writing, memory. Prints figures and ratios; no asserts.
+
+Run: ``python benchmarks/core_speed.py`` (``make benchmark``). Everything is
+measured in this one run, so ratios hold on a busy machine even when the
+absolute figures wander; each timing is the best of a few repeats.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+import ezc3d
+import numpy as np
+
+from arms_animation.core import anthropometry, model, pipeline
+from arms_animation.core import quaternion as quat
+from arms_animation.core.c3d_writer import write_c3d
+from arms_animation.core.skeleton import LABELS
+
+JOINTS = 15
+
+
+def best(fn, repeats: int = 3) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def random_articulations(frames: int) -> np.ndarray:
+    return quat.normalize(np.random.default_rng(0).normal(size=(frames, JOINTS, 4)))
+
+
+def per_joint_frame(fn, q: np.ndarray, repeats: int) -> float:
+    return best(lambda: fn(q), repeats) / (q.shape[0] * JOINTS) * 1e9
+
+
+def evaluator() -> None:
+    offsets = anthropometry.offsets()
+    fast, slow = {}, {}
+    for frames in (125, 10_000, 1_000_000):
+        fast[frames] = per_joint_frame(lambda q: model.positions(q, offsets),
+                                       random_articulations(frames), 3)
+    for frames in (125, 10_000):
+        reference = model.HierarchicalModel(frames=frames)
+        slow[frames] = per_joint_frame(reference.animate, random_articulations(frames), 1)
+    for frames, ns in fast.items():
+        print(f"vectorised evaluator, {frames:>9,} frames: {ns:8.1f} ns per joint-frame")
+    for frames, ns in slow.items():
+        print(f"recursive reference,  {frames:>9,} frames: {ns:8.1f} ns per joint-frame"
+              f"  (vectorised is {ns / fast[frames]:.0f}x faster)")
+    met = max(fast[10_000], fast[1_000_000]) <= 60 and slow[10_000] / fast[10_000] >= 50
+    print(f"  target: <= 60 ns from 10,000 frames up, >= 50x the reference: "
+          f"{'met' if met else 'NOT met'}")
+
+
+def slerp() -> None:
+    n = 1_000_000
+    rng = np.random.default_rng(1)
+    q0, q1 = quat.normalize(rng.normal(size=(n, 4))), quat.normalize(rng.normal(size=(n, 4)))
+    t = rng.random(n)
+    ns = best(lambda: quat.slerp(q0, q1, t)) / n * 1e9
+    print(f"SLERP, 1,000,000 interpolations: {ns:.1f} ns each  (target <= 150: "
+          f"{'met' if ns <= 150 else 'NOT met'})")
+
+
+def c3d_writing() -> None:
+    frames = 60_000
+    with tempfile.TemporaryDirectory() as folder:
+        ours = os.path.join(folder, "ours.c3d")
+        generated = pipeline.build("lifting", frames=frames)
+
+        def generate_and_write():
+            animation = pipeline.build("lifting", frames=frames)
+            write_c3d(ours, animation.positions, animation.fps)
+
+        def bare_write():
+            c3d = ezc3d.c3d()
+            c3d["parameters"]["POINT"]["RATE"]["value"] = np.array([25.0])
+            c3d["parameters"]["POINT"]["LABELS"]["value"] = list(LABELS)
+            points = np.ones((4, JOINTS, frames))
+            points[:3] = generated.positions.transpose(2, 1, 0) * 1000.0
+            c3d["data"]["points"] = points
+            c3d.write(os.path.join(folder, "bare.c3d"))
+
+        bare = best(bare_write)
+        ours_time = best(generate_and_write)
+    ratio = ours_time / bare
+    print(f"60,000-frame motion generated and written: {ours_time:.3f} s; bare ezc3d write of "
+          f"the same array: {bare:.3f} s; ratio {ratio:.2f} (target <= 1.5: "
+          f"{'met' if ratio <= 1.5 else 'NOT met'})")
+
+
+_PEAK = """
+from arms_animation.core import pipeline
+animation = pipeline.build("bending", frames=1_000_000)
+assert animation.positions.shape == (1_000_000, 15, 3)
+"""
+_REPORT = """
+import re
+status = open("/proc/self/status").read()
+print(int(re.search(r"VmHWM:\\s+(\\d+)", status).group(1)))
+"""
+
+
+def peak_memory() -> None:
+    """High-water resident memory of a fresh interpreter (VmHWM starts anew at exec)."""
+    if not os.path.exists("/proc/self/status"):
+        print("peak memory: not measured (needs Linux /proc)")
+        return
+    peaks = []
+    for body in ("import numpy", _PEAK):
+        run = subprocess.run([sys.executable, "-c", body + _REPORT], capture_output=True,
+                             text=True, check=True)
+        peaks.append(int(run.stdout.split()[-1]) / 1024)
+    base_mb, peak_mb = peaks
+    print(f"peak memory, 1,000,000-frame motion built (articulations + positions): "
+          f"{peak_mb:.0f} MB (interpreter with numpy alone: {base_mb:.0f} MB; target < 2048: "
+          f"{'met' if peak_mb < 2048 else 'NOT met'})")
+
+
+def main() -> None:
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python "
+          f"{platform.python_version()}, numpy {np.__version__}, ezc3d {ezc3d.__version__}")
+    evaluator()
+    slerp()
+    c3d_writing()
+    peak_memory()
+
+
+if __name__ == "__main__":
+    main()
