@@ -1,6 +1,6 @@
 # Two commands on a fresh machine with Python 3.11 and make:
 #   make demo   both paper animations as C3D, their figure frames as PNG, the extension zip
-#   make test   lint and the whole test suite (core and Blender)
+#   make test   lint and the whole test suite (core and Blender; the core again on numpy 2)
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -20,9 +20,17 @@ demo: $(VENV)/.installed
 	$(PY) scripts/render_frames.py --motion lifting --frames 1,26,63,108 --out $(OUT)/frames
 	$(PY) scripts/build_extension.py --output-dir $(OUT)/extension
 
-test: $(VENV)/.installed
+test: $(VENV)/.installed $(VENV)-numpy2/.installed
 	$(PY) -m ruff check .
 	$(PY) -m pytest
+	$(VENV)-numpy2/bin/python -m pytest -p no:cacheprovider tests --ignore=tests/blender
+
+# The core again under numpy 2 (bpy 5.0 pins numpy 1.26; a pip install of the core alone may not).
+$(VENV)-numpy2/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)-numpy2
+	$(VENV)-numpy2/bin/python -m pip install --quiet --upgrade pip
+	$(VENV)-numpy2/bin/python -m pip install --quiet -e ".[test]" "numpy>=2"
+	touch $@
 
 # The same Blender tests against Blender 4.2 LTS (legacy Action.fcurves path).
 $(VENV)-bpy42/.installed: pyproject.toml
