@@ -76,6 +76,7 @@ def build_figure(armature: bpy.types.Object, stature: float) -> bpy.types.Object
         count += len(piece_verts)
     mesh = bpy.data.meshes.new(FIGURE_NAME)
     mesh.from_pydata(np.vstack(verts).tolist(), [], faces)
+    mesh.polygons.foreach_set("use_smooth", np.ones(len(mesh.polygons), dtype=bool))
     mesh.materials.append(material(FIGURE_NAME, COLOUR))
     obj = bpy.data.objects.new(FIGURE_NAME, mesh)
     obj[FIGURE_KEY] = True

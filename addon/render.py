@@ -119,7 +119,13 @@ def render_output(scene: bpy.types.Scene, animation: bool = False) -> str:
         target = bpy.path.abspath(settings.frame_path(frame=scene.frame_current))
     folder = Path(target) if target.endswith(("/", os.sep)) else Path(target).parent
     writable_dir(folder)
-    with bpy.context.temp_override(scene=scene):
-        bpy.ops.render.render(animation=animation, write_still=not animation,
-                              scene=scene.name)
+    previous = settings.filepath
+    if not animation:
+        settings.filepath = target  # a still is written to the path as it stands
+    try:
+        with bpy.context.temp_override(scene=scene):
+            bpy.ops.render.render(animation=animation, write_still=not animation,
+                                  scene=scene.name)
+    finally:
+        settings.filepath = previous
     return target

@@ -97,11 +97,18 @@ def test_a_motion_file_sets_a_non_integer_rate(model, tmp_path):
 
 def test_register_twice_after_unregister(scene):
     import arms_animation
+    from arms_animation.addon.operators import menu_export
 
+    def export_menu():
+        return bpy.types.TOPBAR_MT_file_export._dyn_ui_initialize()
+
+    assert export_menu().count(menu_export) == 1
     arms_animation.unregister()
     assert not hasattr(bpy.types.Scene, "arms_animation")
-    assert not hasattr(bpy.ops.arms_animation, "animate") or \
-        "animate" not in dir(bpy.ops.arms_animation)
+    assert not hasattr(bpy.types, "VIEW3D_PT_arms_animation")
+    assert "ARMS_ANIMATION_OT_animate" not in dir(bpy.types)
+    assert menu_export not in export_menu()
     arms_animation.register()
+    assert export_menu().count(menu_export) == 1
     assert scene.arms_animation.motion == "BENDING"
     assert bpy.ops.arms_animation.create_model(stature=1.7) == {"FINISHED"}

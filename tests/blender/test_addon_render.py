@@ -67,3 +67,25 @@ def test_the_figure_stands_out_and_the_arms_move(frames):
             assert near(moved, *pixel(scene, positions[frame, NODES.index(name)])) > 0
     for name in ("left_ankle", "right_ankle", "left_knee", "right_hip"):
         assert near(moved, *pixel(scene, positions[0, NODES.index(name)])) == 0
+
+
+def test_the_render_operator_writes_the_frame_or_the_animation(model, tmp_path):
+    scene = bpy.context.scene
+    motion = tmp_path / "short.toml"
+    motion.write_text('name = "short"\nfps = 25\nframes = 3\n')
+    bpy.ops.arms_animation.animate(motion="FILE", filepath=str(motion))
+    from arms_animation.addon.render import configure
+
+    configure(scene, "WORKBENCH", (32, 24))
+    scene.render.filepath = str(tmp_path / "out" / "take_")
+    scene.frame_set(2)
+    assert bpy.ops.arms_animation.render() == {"FINISHED"}
+    assert [p.name for p in (tmp_path / "out").iterdir()] == ["take_0002.png"]
+    assert bpy.ops.arms_animation.render(animation=True) == {"FINISHED"}
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "take_0001.png", "take_0002.png", "take_0003.png"]
+    blocker = tmp_path / "blocker"
+    blocker.write_text("")
+    scene.render.filepath = str(blocker / "take_")
+    with pytest.raises(RuntimeError, match="not a directory"):
+        bpy.ops.arms_animation.render()
