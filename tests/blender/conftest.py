@@ -14,8 +14,9 @@ def scene():
     """A factory-empty scene with the add-on registered; unregistered afterwards."""
     if not HAVE_BPY:
         pytest.skip("bpy is not installed")
-    import arms_animation
     import bpy
+
+    import arms_animation
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
     arms_animation.register()
