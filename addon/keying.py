@@ -18,6 +18,7 @@ from . import compat
 from .armature import MOTION_KEY, rest_rotations
 
 ACTION_NAME = "Arms Animation Action"
+ACTION_KEY = "arms_animation_action"  # custom property: an action this add-on baked
 _LINEAR = bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items["LINEAR"].value
 
 
@@ -70,8 +71,10 @@ def write_keys(fcurve: bpy.types.FCurve, frames: np.ndarray, values: np.ndarray)
 
 
 def _the_action(obj: bpy.types.Object) -> bpy.types.Action:
-    """The model's one action: the one it already has, else a new one."""
+    """The model's one action: the one it already has if we baked it, else a new one."""
     data = obj.animation_data
-    if data is not None and data.action is not None:
+    if data is not None and data.action is not None and ACTION_KEY in data.action:
         return data.action
-    return bpy.data.actions.new(ACTION_NAME)
+    action = bpy.data.actions.new(ACTION_NAME)
+    action[ACTION_KEY] = True
+    return action

@@ -7,8 +7,8 @@ from bpy_extras.io_utils import ExportHelper
 from .properties import clamp_property, filepath_property, motion_property, stature_property
 
 
-def _object_mode(context) -> bool:
-    return context.scene is not None and context.mode == "OBJECT"
+def _in_mode(context, modes=("OBJECT", "POSE")) -> bool:
+    return context.scene is not None and context.mode in modes
 
 
 def _has_model(context) -> bool:
@@ -24,7 +24,7 @@ class _Guarded:
 
     @classmethod
     def poll(cls, context) -> bool:
-        return _object_mode(context)
+        return _in_mode(context)
 
     def execute(self, context):
         from ..core.errors import ArmsAnimationError
@@ -51,6 +51,10 @@ class ARMS_ANIMATION_OT_create_model(_Guarded, bpy.types.Operator):
     bl_label = "Create Model"
 
     stature: stature_property()
+
+    @classmethod
+    def poll(cls, context) -> bool:
+        return _in_mode(context, ("OBJECT",))
 
     def run(self, context):
         from .build import create_model

@@ -112,3 +112,14 @@ def test_register_twice_after_unregister(scene):
     assert export_menu().count(menu_export) == 1
     assert scene.arms_animation.motion == "BENDING"
     assert bpy.ops.arms_animation.create_model(stature=1.7) == {"FINISHED"}
+
+
+def test_a_users_own_action_is_left_alone(model):
+    mine = bpy.data.actions.new("mine")
+    mine.use_fake_user = True
+    model.animation_data_create().action = mine
+    assert bpy.ops.arms_animation.animate(motion="BENDING") == {"FINISHED"}
+    assert model.animation_data.action != mine
+    assert "mine" in bpy.data.actions
+    bpy.ops.arms_animation.animate(motion="LIFTING")
+    assert len(bpy.data.actions) == 2
