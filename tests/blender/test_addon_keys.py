@@ -123,3 +123,37 @@ def test_a_users_own_action_is_left_alone(model):
     assert "mine" in bpy.data.actions
     bpy.ops.arms_animation.animate(motion="LIFTING")
     assert len(bpy.data.actions) == 2
+
+
+class _Layout:
+    """Stands in for a UILayout: checks every property and operator the panel names."""
+
+    def __init__(self, log: list) -> None:
+        self.log = log
+
+    def __getattr__(self, name):
+        return lambda *args, **kwargs: self
+
+    def prop(self, data, name, **kwargs):
+        assert name in data.bl_rna.properties, name
+        self.log.append(name)
+
+    def operator(self, idname, **kwargs):
+        module, name = idname.split(".")
+        assert hasattr(getattr(bpy.ops, module), name), idname
+        self.log.append(idname)
+        return type("Options", (), {})()
+
+
+@pytest.mark.parametrize("motion", ["BENDING", "FILE"])
+def test_the_panel_draws_every_setting_and_button(model, motion):
+    from arms_animation.addon.panel import VIEW3D_PT_arms_animation
+
+    scene = bpy.context.scene
+    scene.arms_animation.motion = motion
+    log: list = []
+    VIEW3D_PT_arms_animation.draw(type("Panel", (), {"layout": _Layout(log)})(), bpy.context)
+    expected = {"stature", "motion", "clamp", "arms_animation.create_model",
+                "arms_animation.animate", "arms_animation.export_c3d", "arms_animation.render"}
+    assert expected <= set(log)
+    assert ("filepath" in log) == (motion == "FILE")
