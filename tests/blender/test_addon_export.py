@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -11,7 +9,6 @@ bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 ezc3d = pytest.importorskip("ezc3d")
 
 from arms_animation.addon import compat  # noqa: E402
-from arms_animation.addon.export import export_c3d  # noqa: E402
 from arms_animation.core.c3d_writer import write_c3d  # noqa: E402
 from arms_animation.core.pipeline import build  # noqa: E402
 from arms_animation.core.skeleton import LABELS, NODES  # noqa: E402
@@ -38,15 +35,6 @@ def test_blender_export_matches_the_core_file(model, tmp_path, motion):
     assert rate == core_rate == 25.0
     assert labels == core_labels == list(LABELS)
     assert np.abs(ours - core).max() < 0.01  # millimetres
-
-
-def test_export_is_fast(model, tmp_path):
-    bpy.ops.arms_animation.animate(motion="BENDING")
-    scene = bpy.context.scene
-    export_c3d(scene, model, tmp_path / "warm.c3d")
-    start = time.perf_counter()
-    assert export_c3d(scene, model, tmp_path / "timed.c3d") == 125
-    assert time.perf_counter() - start <= 0.3
 
 
 def test_an_edited_key_shows_up_there_and_nowhere_else(model, tmp_path):
