@@ -9,29 +9,16 @@ from __future__ import annotations
 import os
 import platform
 import tempfile
-import time
 
 import bpy
 import numpy as np
+from timing import best, verdict
 
 import arms_animation
 from arms_animation.addon import build, keying, render
 from arms_animation.addon.export import export_c3d
 from arms_animation.core import pipeline
 from arms_animation.core.skeleton import NODES
-
-
-def best(fn, repeats: int = 3) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
-def verdict(ok: bool) -> str:
-    return "met" if ok else "NOT met"
 
 
 def keyframe_insert_loop(model: bpy.types.Object, rotations: np.ndarray) -> None:

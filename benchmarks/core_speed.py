@@ -12,10 +12,10 @@ import platform
 import subprocess
 import sys
 import tempfile
-import time
 
 import ezc3d
 import numpy as np
+from timing import best, verdict
 
 from arms_animation.core import anthropometry, model, pipeline
 from arms_animation.core import quaternion as quat
@@ -23,15 +23,6 @@ from arms_animation.core.c3d_writer import write_c3d
 from arms_animation.core.skeleton import LABELS
 
 JOINTS = 15
-
-
-def best(fn, repeats: int = 3) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def random_articulations(frames: int) -> np.ndarray:
@@ -58,7 +49,7 @@ def evaluator() -> None:
               f"  (vectorised is {ns / fast[frames]:.0f}x faster)")
     met = max(fast[10_000], fast[1_000_000]) <= 60 and slow[10_000] / fast[10_000] >= 50
     print(f"  target: <= 60 ns from 10,000 frames up, >= 50x the reference: "
-          f"{'met' if met else 'NOT met'}")
+          f"{verdict(met)}")
 
 
 def slerp() -> None:
@@ -68,7 +59,7 @@ def slerp() -> None:
     t = rng.random(n)
     ns = best(lambda: quat.slerp(q0, q1, t)) / n * 1e9
     print(f"SLERP, 1,000,000 interpolations: {ns:.1f} ns each  (target <= 150: "
-          f"{'met' if ns <= 150 else 'NOT met'})")
+          f"{verdict(ns <= 150)})")
 
 
 def c3d_writing() -> None:
@@ -95,7 +86,7 @@ def c3d_writing() -> None:
     ratio = ours_time / bare
     print(f"60,000-frame motion generated and written: {ours_time:.3f} s; bare ezc3d write of "
           f"the same array: {bare:.3f} s; ratio {ratio:.2f} (target <= 1.5: "
-          f"{'met' if ratio <= 1.5 else 'NOT met'})")
+          f"{verdict(ratio <= 1.5)})")
 
 
 _PEAK = """
@@ -123,7 +114,7 @@ def peak_memory() -> None:
     base_mb, peak_mb = peaks
     print(f"peak memory, 1,000,000-frame motion built (articulations + positions): "
           f"{peak_mb:.0f} MB (interpreter with numpy alone: {base_mb:.0f} MB; target < 2048: "
-          f"{'met' if peak_mb < 2048 else 'NOT met'})")
+          f"{verdict(peak_mb < 2048)})")
 
 
 def main() -> None:
