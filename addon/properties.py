@@ -6,7 +6,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
 MOTIONS = (
     ("BENDING", "Bending", "The paper's elbow-bending animation"),
     ("LIFTING", "Lifting", "The paper's arm-lifting animation"),
-    ("FILE", "Motion file", "A motion file (TOML, see the specification section 6)"),
+    ("FILE", "Motion file", "Your own motion file (TOML; see docs/motion-format.md)"),
 )
 
 

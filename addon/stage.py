@@ -8,6 +8,7 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
+from ..core.anthropometry import ANKLE_HEIGHT
 from .figure import HEAD, material
 
 STAGE_KEY = "arms_animation_stage"  # custom property: camera, light or ground
@@ -45,7 +46,9 @@ def build_stage(scene: bpy.types.Scene, positions: np.ndarray, stature: float) -
     ground = _stage_object(scene, "ground", lambda: _plane_mesh("Arms Animation Ground"))
     size = 2.5 * float(np.max(high - low))
     centre = (low + high) / 2
-    ground.location = (centre[0], centre[1], low[2])
+    # the floor under the lowest ankle, at Winter's ankle height below it
+    floor = float(positions[..., 2].min()) - ANKLE_HEIGHT * stature
+    ground.location = (centre[0], centre[1], floor)
     ground.scale = (size, size, 1.0)
     if not ground.data.materials:
         ground.data.materials.append(material("Arms Animation Ground", GROUND_COLOUR))

@@ -23,6 +23,7 @@ MIN_STATURE, MAX_STATURE = 0.5, 2.75  # metres: a newborn to the tallest on reco
 _SHOULDER, _EYE, _WAIST, _HIP, _KNEE, _ANKLE = 0.818, 0.936, 0.630, 0.530, 0.285, 0.039
 SHOULDER_WIDTH, HIP_WIDTH = 0.259, 0.191
 UPPER_ARM, FOREARM = 0.186, 0.146
+ANKLE_HEIGHT = _ANKLE  # ankle joint centre above the floor: where a renderer puts the ground
 
 
 def check_stature(stature: float, where: str = "stature") -> float:
