@@ -25,7 +25,7 @@ BUILTIN = ("bending", "lifting")
 _TOP_KEYS = {"name", "fps", "frames", "stature", "joints", "description"}
 _JOINT_KEYS = {"keys", "ease"}
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
-MAX_FRAMES = 10_000_000  # far past any real take; guards memory against a typo
+MAX_FRAMES = 1_000_000  # 5.5 hours at 50 Hz, under 1 GB in memory; guards against a typo
 
 
 @dataclass(frozen=True)
@@ -202,7 +202,7 @@ def retime(motion: Motion, fps: float | None = None, frames: int | None = None) 
         new_frames = check_frames(frames, "--frames")
     else:
         new_frames = check_frames(round((motion.frames - 1) * new_fps / motion.fps) + 1,
-                                  f"--fps {new_fps:g} gives a frame count that")
+                                  f"--fps {new_fps:g}: the frame count it gives")
     scale = (new_frames - 1) / (motion.frames - 1)
     tracks = {
         joint: Track(1.0 + (track.frames - 1.0) * scale, track.rotations, track.ease)
