@@ -38,10 +38,28 @@ def test_generate_retimes_and_scales(tmp_path):
     assert c3d["data"]["points"].shape[2] == 249
 
 
-def test_demo_writes_both_paper_animations(tmp_path):
+def test_demo_writes_both_paper_animations_that_both_readers_read_alike(tmp_path):
+    import warnings
+
+    import c3d
+    import ezc3d
+    import numpy as np
+
+    from arms_animation.core import pipeline
+
     result = run("demo", "--out", tmp_path / "new")
     assert result.returncode == 0, result.stderr
     assert sorted(p.name for p in (tmp_path / "new").iterdir()) == ["bending.c3d", "lifting.c3d"]
+    for name in ("bending", "lifting"):
+        path = tmp_path / "new" / f"{name}.c3d"
+        expected = pipeline.build(name).positions * 1000.0
+        by_ezc3d = ezc3d.c3d(str(path))["data"]["points"][:3].transpose(2, 1, 0)
+        with open(path, "rb") as handle, warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            by_c3d = np.array([p[:, :3] for _, p, _ in c3d.Reader(handle).read_frames()])
+        assert by_ezc3d.shape == by_c3d.shape == (125, 15, 3)
+        assert np.abs(by_ezc3d - expected).max() < 0.01
+        assert np.abs(by_c3d - by_ezc3d).max() < 0.01
 
 
 def test_clamp_warns_and_writes(tmp_path):
