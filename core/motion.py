@@ -99,14 +99,14 @@ def _require(data: dict, key: str, where: str):
     return data[key]
 
 
-def check_fps(value, where: str = "fps") -> float:
+def check_fps(value: object, where: str = "fps") -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) \
             or value <= 0:
         raise ArmsAnimationError(f"{where}: {value!r} must be a finite number > 0")
     return float(value)
 
 
-def check_frames(value, where: str = "frames") -> int:
+def check_frames(value: object, where: str = "frames") -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= MAX_FRAMES:
         raise ArmsAnimationError(
             f"{where}: {value!r} must be a whole number from 2 to {MAX_FRAMES}"
