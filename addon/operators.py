@@ -34,6 +34,13 @@ class _Guarded:
         except (ArmsAnimationError, OSError) as error:
             self.report({"ERROR"}, str(error))
             return {"CANCELLED"}
+        except Exception as error:  # a bug of ours: a message for the user, details for us
+            import traceback
+
+            traceback.print_exc()
+            self.report({"ERROR"}, f"internal error, please report it: "
+                                   f"{type(error).__name__}: {error}")
+            return {"CANCELLED"}
 
     def missing_model(self, context) -> bool:
         from .armature import NO_MODEL
