@@ -11,6 +11,7 @@ from pathlib import Path
 import bpy
 
 from ..core.errors import ArmsAnimationError
+from ..core.paths import check_writable
 from . import compat
 from .stage import reframe
 
@@ -41,8 +42,7 @@ def writable_dir(path: str | Path) -> Path:
         probe = probe.parent
     if not probe.is_dir():
         raise ArmsAnimationError(f"{path}: {probe} is not a directory")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise ArmsAnimationError(f"{path}: not writable")
+    check_writable(probe, path)
     return path
 
 

@@ -19,7 +19,18 @@ def check_output_path(path: str | os.PathLike, suffix: str = ".c3d") -> Path:
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
         raise ArmsAnimationError(f"{target}: the output directory {folder} does not exist")
-    try:  # a real probe: permission bits say nothing to root or on read-only mounts
+    check_writable(folder, target)
+    if target.exists() and not os.access(target, os.W_OK):
+        raise ArmsAnimationError(f"{target}: the existing file is not writable")
+    return target
+
+
+def check_writable(folder: Path, target: str | os.PathLike) -> None:
+    """Refuse a directory we cannot create files in; ``target`` is named in the message.
+
+    A real probe: permission bits say nothing to root or on a read-only mount.
+    """
+    try:
         handle, probe = tempfile.mkstemp(prefix=".arms-animation-", dir=folder)
         os.close(handle)
         os.unlink(probe)
@@ -27,6 +38,3 @@ def check_output_path(path: str | os.PathLike, suffix: str = ".c3d") -> Path:
         raise ArmsAnimationError(
             f"{target}: the output directory {folder} is not writable ({error.strerror})"
         ) from None
-    if target.exists() and not os.access(target, os.W_OK):
-        raise ArmsAnimationError(f"{target}: the existing file is not writable")
-    return target
