@@ -58,6 +58,11 @@ def animate(scene: bpy.types.Scene, source: str | Path, clamp: bool = False) -> 
     """
     model = require_model(scene)
     animation = build(source, stature=stature_of(model), clamp=clamp)
-    key_animation(scene, model, animation)
-    build_stage(scene, animation.positions, animation.stature)
+    apply_animation(scene, animation)
     return animation
+
+
+def apply_animation(scene: bpy.types.Scene, animation: Animation) -> None:
+    """Key an animation the core has already built onto the model; frame the camera on it."""
+    key_animation(scene, require_model(scene), animation)
+    build_stage(scene, animation.positions, animation.stature)

@@ -120,13 +120,13 @@ def _plan(argv: list[str]):
     if video is not None and (resolution[0] % 2 or resolution[1] % 2):
         raise ArmsAnimationError("--video: H.264 needs an even width and height")
     save = _file_target(options.save, "--save") if options.save else None
-    return options, source, animation, frames, resolution, out, video, save
+    return options, animation, frames, resolution, out, video, save
 
 
-def _run(options, source, animation, frames, resolution, out, video, save) -> None:
+def _run(options, animation, frames, resolution, out, video, save) -> None:
     import bpy
 
-    from .build import animate, create_model
+    from .build import apply_animation, create_model
     from .render import configure, render_frames, render_video
 
     for warning in animation.warnings:
@@ -135,7 +135,7 @@ def _run(options, source, animation, frames, resolution, out, video, save) -> No
     scene = bpy.context.scene
     scene.render.resolution_x, scene.render.resolution_y = resolution
     create_model(scene, animation.stature)
-    animate(scene, source, options.clamp)
+    apply_animation(scene, animation)  # the one the checks already built
     configure(scene, options.engine, resolution)
     stem = _stem(animation.name)
     if out is not None:
