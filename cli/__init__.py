@@ -1,0 +1,99 @@
+"""Command line: ``arms-animation COMMAND ...`` (also ``python -m arms_animation``).
+
+Each command is a module here with ``add(commands)`` (its parser) and
+``run(args)``. Bad input ends with one line ``error: ...`` on stderr and exit
+2; a failed write of the output (a closed pipe, a full disk) exit 1;
+Ctrl-C exit 130. Never a traceback, and no output file created or changed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Sequence
+
+from ..core.errors import ArmsAnimationError
+from . import demo, generate, info
+
+EXIT_BAD_INPUT = 2
+EXIT_WRITE_FAILED = 1
+EXIT_INTERRUPTED = 130
+COMMANDS = (generate, info, demo)
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2, like every other bad input
+        self.exit(EXIT_BAD_INPUT, f"error: {message} (see {self.prog} --help)\n")
+
+
+def version() -> str:
+    """The version in ``blender_manifest.toml`` (the one Blender shows), else the wheel's."""
+    import tomllib
+    from pathlib import Path
+
+    manifest = Path(__file__).resolve().parent.parent / "blender_manifest.toml"
+    try:
+        return tomllib.loads(manifest.read_text(encoding="utf-8"))["version"]
+    except (OSError, KeyError, ValueError):
+        from importlib.metadata import PackageNotFoundError
+        from importlib.metadata import version as installed
+
+        try:
+            return installed("arms-animation")
+        except PackageNotFoundError:
+            return "unknown"
+
+
+def parser() -> argparse.ArgumentParser:
+    top = Parser(
+        prog="arms-animation",
+        description="The 15-joint hierarchical human model of Skublewska-Paszowska and Smolka "
+        "(2014): arm animations with quaternions and SLERP, written as C3D files.",
+    )
+    top.add_argument("--version", action="version", version=f"%(prog)s {version()}")
+    commands = top.add_subparsers(dest="command", required=True, parser_class=Parser)
+    for command in COMMANDS:
+        command.add(commands)
+    return top
+
+
+def hint(error: ArmsAnimationError) -> str:
+    """The message, plus the flag that holds the option the core named."""
+    message = str(error)
+    if error.option:
+        message += f" (option --{error.option.replace('_', '-')})"
+    return message
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        args = parser().parse_args(argv)
+        args.run(args)
+        sys.stdout.flush()
+    except ArmsAnimationError as error:
+        return _fail(f"error: {hint(error)}", EXIT_BAD_INPUT)
+    except KeyboardInterrupt:
+        return _fail("error: interrupted", EXIT_INTERRUPTED)
+    except BrokenPipeError:
+        return _fail("error: the output was closed before everything was written",
+                     EXIT_WRITE_FAILED)
+    except OSError as error:  # stdout on a full disk, or a write the core did not own
+        where = f"{error.filename}: " if error.filename else ""
+        return _fail(f"error: {where}could not write ({error.strerror or error})",
+                     EXIT_WRITE_FAILED)
+    return 0
+
+
+def _fail(line: str, code: int) -> int:
+    """One line on stderr; stdout is detached so its closing cannot raise again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    try:
+        print(line.splitlines()[0] if line else "error", file=sys.stderr)
+    except OSError:
+        pass
+    return code

@@ -1,0 +1,40 @@
+"""``generate MOTION --output FILE.c3d``: a motion (built-in or a file) to C3D."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def add(commands) -> None:
+    p = commands.add_parser("generate", help="write a motion to a C3D file")
+    p.add_argument("motion", help="'bending', 'lifting', or the path of a motion file")
+    p.add_argument("--output", "-o", required=True, help="the C3D file to write")
+    p.add_argument("--stature", type=float, help="body height in metres (default: "
+                   "the motion file's, else 1.75)")
+    p.add_argument("--fps", type=float, help="frame rate (keys are rescaled in time)")
+    p.add_argument("--frames", type=int, help="frame count (keys are rescaled in time)")
+    p.add_argument("--clamp", action="store_true",
+                   help="limit out-of-range keys to the anatomical range, with a warning, "
+                   "instead of refusing them")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> None:
+    write(args.motion, Path(args.output), args.stature, args.fps, args.frames, args.clamp)
+
+
+def write(motion: str, output: Path, stature: float | None = None, fps: float | None = None,
+          frames: int | None = None, clamp: bool = False) -> None:
+    from ..core.c3d_writer import write_c3d
+    from ..core.paths import check_output_path
+    from ..core.pipeline import build
+
+    check_output_path(output)  # before the work, so a typo costs nothing
+    animation = build(motion, stature=stature, fps=fps, frames=frames, clamp=clamp)
+    for warning in animation.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    write_c3d(output, animation.positions, animation.fps)
+    print(f"{output}: {animation.name}, {animation.frames} frames at {animation.fps:g} fps, "
+          f"stature {animation.stature:g} m")
