@@ -36,7 +36,7 @@ def sample_positions(scene: bpy.types.Scene, obj: bpy.types.Object) -> np.ndarra
 
 def export_c3d(scene: bpy.types.Scene, obj: bpy.types.Object, path: str | Path) -> int:
     """Write the armature's animation to ``path``; returns the number of frames."""
-    from ..core.c3d_writer import write_c3d
+    from ..core.c3d import write_c3d
 
     positions = sample_positions(scene, obj)
     write_c3d(str(path), positions, scene_fps(scene))

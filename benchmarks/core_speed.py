@@ -19,7 +19,7 @@ from timing import best, verdict
 
 from arms_animation.core import anthropometry, model, pipeline
 from arms_animation.core import quaternion as quat
-from arms_animation.core.c3d_writer import write_c3d
+from arms_animation.core.c3d import write_c3d
 from arms_animation.core.skeleton import LABELS
 
 JOINTS = 15

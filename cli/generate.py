@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> None:
 
 def write(motion: str, output: Path, stature: float | None = None, fps: float | None = None,
           frames: int | None = None, clamp: bool = False) -> None:
-    from ..core.c3d_writer import write_c3d
+    from ..core.c3d import write_c3d
     from ..core.paths import check_output_path
     from ..core.pipeline import build
 

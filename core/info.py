@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from .c3d_reader import C3DStructure, inspect_c3d, probe_c3d
+from .c3d.format import C3DStructure, inspect_c3d, probe_c3d
 from .errors import ArmsAnimationError
 
 Range = tuple[tuple[float, float, float], tuple[float, float, float]]

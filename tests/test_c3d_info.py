@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from arms_animation.core import c3d_reader
-from arms_animation.core.c3d_writer import write_c3d
+from arms_animation.core.c3d import format as c3d_reader
+from arms_animation.core.c3d import write_c3d
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.info import format_summary, read_summary
 from arms_animation.core.skeleton import LABELS
@@ -123,7 +123,7 @@ def good(tmp_path):
 @pytest.mark.parametrize("keep", [0, 1, 100, 511, 512, 600, 1024, 3000, 6000, -4096, -1])
 def test_truncated_copies_are_refused(good, tmp_path, keep):
     """Cut at a byte offset; negative: that many bytes short of the promised data."""
-    from arms_animation.core.c3d_reader import inspect_c3d
+    from arms_animation.core.c3d.format import inspect_c3d
 
     s = inspect_c3d(good)
     data_end = s.data_start + s.frame_count * s.frame_bytes
@@ -167,7 +167,7 @@ def test_parameter_pointer_outside_the_file_is_refused(good, tmp_path):
 
 def test_huge_point_count_in_parameters_and_header_is_refused(good, tmp_path):
     """Header and POINT:USED agree on a count the data section cannot hold."""
-    from arms_animation.core.c3d_reader import inspect_c3d
+    from arms_animation.core.c3d.format import inspect_c3d
 
     used = inspect_c3d(good).get("POINT", "USED")
     data_offset = used.offset + 2 + len("USED") + 2 + 2  # record header, offset, type, ndims

@@ -10,8 +10,8 @@ import ezc3d
 import numpy as np
 import pytest
 
-from arms_animation.core import c3d_writer
-from arms_animation.core.c3d_writer import write_c3d
+from arms_animation.core.c3d import write_c3d
+from arms_animation.core.c3d import writer as c3d_writer
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.skeleton import DESCRIPTIONS, LABELS
 

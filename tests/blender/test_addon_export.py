@@ -9,7 +9,7 @@ bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 ezc3d = pytest.importorskip("ezc3d")
 
 from arms_animation.addon import compat  # noqa: E402
-from arms_animation.core.c3d_writer import write_c3d  # noqa: E402
+from arms_animation.core.c3d import write_c3d  # noqa: E402
 from arms_animation.core.pipeline import build  # noqa: E402
 from arms_animation.core.skeleton import LABELS, NODES  # noqa: E402
 

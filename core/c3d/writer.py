@@ -25,10 +25,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .c3d_reader import inspect_c3d
-from .errors import ArmsAnimationError
-from .paths import check_output_path
-from .skeleton import DESCRIPTIONS, LABELS
+from ..errors import ArmsAnimationError
+from ..paths import check_output_path
+from ..skeleton import DESCRIPTIONS, LABELS
+from .format import inspect_c3d
 
 MAX_LABEL = 16  # SPEC section 7; C3D readers commonly allow 16 (older ones 4)
 MAX_DESCRIPTION = 32  # the customary C3D limit for POINT:DESCRIPTIONS entries
