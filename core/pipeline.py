@@ -23,8 +23,13 @@ class Animation:
     stature: float
     articulations: np.ndarray  # (frames, 15, 4), unit quaternions [w, x, y, z]
     positions: np.ndarray  # (frames, 15, 3), metres
-    offsets: np.ndarray  # (15, 3), metres: the neutral pose for this stature
+    offsets: np.ndarray  # (15, 3), metres: the neutral pose (a stature's, or a subject's)
     warnings: tuple[str, ...] = ()
+    # A fitted recording also carries where it came from (SPEC section 11):
+    root: np.ndarray | None = None  # (frames, 3) metres, lab frame; None: at the origin
+    valid: np.ndarray | None = None  # (frames, 15) bool; None: every sample valid
+    first_frame: int = 1  # the number of the first frame in a C3D file
+    screen: tuple[str, str] = ("+X", "+Z")  # POINT:X_SCREEN, Y_SCREEN
 
     @property
     def frames(self) -> int:
