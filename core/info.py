@@ -1,130 +1,145 @@
-"""``info``: summarise any C3D file (ours or a real recording) as a plain-text table."""
+"""``info``: summarise any C3D file (ours or a real recording), as text or as JSON.
+
+Built on :func:`.c3d.read_c3d`; each point's coordinate range is in the
+file's own units for its type (markers in POINT:UNITS, angles in degrees ...).
+"""
 
 from __future__ import annotations
 
 import os
+import textwrap
 from dataclasses import dataclass
+from fnmatch import fnmatchcase
 
-from .c3d.format import C3DStructure, inspect_c3d, probe_c3d
+import numpy as np
+
+from .c3d.reader import TYPES, Recording, read_c3d
 from .errors import ArmsAnimationError
 
-Range = tuple[tuple[float, float, float], tuple[float, float, float]]
+_PLURAL = {"marker": "markers", "angle": "angles", "force": "forces", "moment": "moments",
+           "power": "powers", "scalar": "scalars"}
+_PER_METRE = {"mm": 1000.0, "cm": 100.0, "m": 1.0}
 
 
 @dataclass(frozen=True)
 class PointSummary:
-    """One point: its label and its range of motion over valid samples (None: none valid)."""
+    """One point: its coordinate range over valid samples (None: no valid sample)."""
 
     label: str
-    valid_samples: int
-    range: Range | None
+    description: str
+    type: str
+    units: str
+    valid: int
+    min: tuple[float, float, float] | None
+    max: tuple[float, float, float] | None
 
 
 @dataclass(frozen=True)
 class C3DSummary:
-    """What ``info`` prints; coordinates are in the file's own ``units``."""
+    """What ``info`` prints; ranges are in each point's units in the file."""
 
     path: str
-    labels: tuple[str, ...]
-    frame_count: int
+    frames: int
     first_frame: int
     rate: float
     units: str
-    duration: float  # seconds covered by the frames: frame_count / rate
-    points: tuple[PointSummary, ...]
-    analog_count: int
+    points: tuple[PointSummary, ...]  # those the pattern selected, in the file's order
+    total_points: int
+    analog_labels: tuple[str, ...]
+    analog_units: tuple[str, ...]
     analog_rate: float
+    warnings: tuple[str, ...]
+
+    @property
+    def duration(self) -> float:
+        return self.frames / self.rate
 
 
-def _strings(s: C3DStructure, group: str, base: str) -> list[str]:
-    """GROUP:BASE, then BASE2, BASE3, ... (files with over 255 points split them)."""
-    out: list[str] = []
-    p, i = s.get(group, base), 2
-    while p is not None and p.type == -1:
-        out += p.strings()
-        p, i = s.get(group, f"{base}{i}"), i + 1
-    return out
-
-
-def _number(s: C3DStructure, group: str, name: str, default: float) -> float:
-    p = s.get(group, name)
-    if p is None or p.type == -1 or not p.data:
-        return default
-    return p.floats()[0]
-
-
-def read_summary(path: str | os.PathLike) -> C3DSummary:
-    """Check ``path`` in pure Python, read it in a sandboxed child, and summarise it."""
-    s = inspect_c3d(path)
-    result = probe_c3d(s)
-    n = s.point_count
-    labels = _strings(s, "POINT", "LABELS")[:n]
-    labels += [f"point {k + 1}" for k in range(len(labels), n)]
-    units = next(iter(_strings(s, "POINT", "UNITS")), "")
-    ranges = result.get("ranges", [])
-    counts = result.get("valid_counts", [])
-    if len(ranges) != n or len(counts) != n:
-        raise ArmsAnimationError(f"{s.path}: could not be read as C3D (reader returned "
-                                 f"{len(ranges)} of {n} points)")
+def summarise(rec: Recording, pattern: str | None = None) -> C3DSummary:
+    """Ranges of the points whose label matches ``pattern`` (a glob, case-insensitive)."""
+    chosen = [k for k, lab in enumerate(rec.labels)
+              if pattern is None or fnmatchcase(lab.upper(), pattern.upper())]
+    if pattern is not None and not chosen:
+        raise ArmsAnimationError(f"{rec.path}: no point label matches {pattern!r} "
+                                 f"({len(rec.labels)} points)", option="points")
+    xyz = rec.points[:, chosen]
+    scale = np.array([_PER_METRE[rec.point_units] if rec.types[k] == "marker" else 1.0
+                      for k in chosen])
+    valid = np.isfinite(xyz).all(axis=2)  # (frames, chosen)
+    lo = np.where(valid[..., None], xyz, np.inf).min(axis=0, initial=np.inf) * scale[:, None]
+    hi = np.where(valid[..., None], xyz, -np.inf).max(axis=0, initial=-np.inf) * scale[:, None]
+    counts = valid.sum(axis=0)
     points = tuple(
-        PointSummary(label, int(c), None if r is None else (tuple(r[0]), tuple(r[1])))
-        for label, r, c in zip(labels, ranges, counts, strict=True)
-    )
-    analog_count = int(_number(s, "ANALOG", "USED", 0))
-    analog_rate = _number(s, "ANALOG", "RATE", 0.0) if analog_count else 0.0
-    return C3DSummary(
-        path=s.path, labels=tuple(labels), frame_count=s.frame_count,
-        first_frame=s.first_frame, rate=s.rate, units=units,
-        duration=s.frame_count / s.rate, points=points,
-        analog_count=analog_count, analog_rate=analog_rate,
-    )
+        PointSummary(rec.labels[k], rec.descriptions[k], rec.types[k], rec.units[k], int(n),
+                     tuple(map(float, lo[i])) if n else None,
+                     tuple(map(float, hi[i])) if n else None)
+        for i, (k, n) in enumerate(zip(chosen, counts, strict=True)))
+    return C3DSummary(rec.path, rec.frames, rec.first_frame, rec.rate, rec.point_units, points,
+                      len(rec.labels), rec.analog_labels, rec.analog_units, rec.analog_rate,
+                      rec.warnings)
 
 
-def _num(v: float) -> str:
-    return f"{v:.1f}"
+def read_summary(path: str | os.PathLike, pattern: str | None = None) -> C3DSummary:
+    """Read ``path`` and summarise it (see :func:`summarise`)."""
+    return summarise(read_c3d(path), pattern)
 
 
-def format_summary(summary: C3DSummary) -> str:
-    """Header lines, then one aligned row per point: min and max of X, Y and Z."""
-    s = summary
-    last = s.first_frame + s.frame_count - 1
-    unit = s.units or "file units"
-    lines = [
-        f"file:     {s.path}",
-        f"points:   {len(s.points)}",
-        f"frames:   {s.frame_count} ({s.first_frame}..{last}) at {s.rate:g} Hz "
-        f"= {s.duration:.3f} s",
-        f"units:    {s.units or '(not given)'}",
-        f"analogs:  {s.analog_count}" + (
-            "" if not s.analog_count
-            else f" at {s.analog_rate:g} Hz" if s.analog_rate > 0 else " (rate not given)"),
-        "",
-    ]
+def summary_json(s: C3DSummary) -> dict:
+    """The object ``info --json`` prints (issue 6, point 4)."""
+    return {
+        "file": s.path, "frames": s.frames, "first_frame": s.first_frame, "rate": s.rate,
+        "units": s.units,
+        "points": [{"label": p.label, "description": p.description, "type": p.type,
+                    "units": p.units, "valid": p.valid,
+                    "min": list(p.min) if p.min else None,
+                    "max": list(p.max) if p.max else None} for p in s.points],
+        "analog": {"channels": len(s.analog_labels), "rate": s.analog_rate,
+                   "labels": list(s.analog_labels), "units": list(s.analog_units)},
+        "warnings": list(s.warnings),
+    }
+
+
+def _table(points: tuple[PointSummary, ...]) -> list[str]:
     head = ["label", "valid", "X min", "X max", "Y min", "Y max", "Z min", "Z max"]
-    rows = []
-    for p in s.points:
-        if p.range is None:
-            rows.append([p.label, str(p.valid_samples), "no valid samples"])
-        else:
-            lo, hi = p.range
-            rows.append([p.label, str(p.valid_samples)]
-                        + [_num(v) for axis in range(3) for v in (lo[axis], hi[axis])])
-    widths = [len(h) for h in head]
-    for r in rows:
-        if len(r) == len(head):
-            widths = [max(w, len(c)) for w, c in zip(widths, r, strict=True)]
-    lab_w = max([widths[0]] + [len(r[0]) for r in rows])
-    widths[0] = lab_w
+    rows = [[p.label, str(p.valid)] + ([f"{v:.1f}" for axis in range(3)
+                                        for v in (p.min[axis], p.max[axis])]
+                                       if p.min else ["no valid samples"]) for p in points]
+    widths = [max([len(h)] + [len(r[i]) for r in rows if len(r) == len(head) or i < 2])
+              for i, h in enumerate(head)]
 
     def fmt(cells: list[str]) -> str:
         out = [cells[0].ljust(widths[0]), cells[1].rjust(widths[1])]
-        if len(cells) == 3:
-            out.append(cells[2])
-        else:
-            out += [c.rjust(w) for c, w in zip(cells[2:], widths[2:], strict=True)]
+        out += cells[2:] if len(cells) == 3 else \
+            [c.rjust(w) for c, w in zip(cells[2:], widths[2:], strict=True)]
         return "  ".join(out).rstrip()
 
-    lines.append(f"range of motion per point ({unit}, valid samples only):")
-    lines.append(fmt(head))
-    lines += [fmt(r) for r in rows]
+    return [fmt(head)] + [fmt(r) for r in rows]
+
+
+def format_summary(s: C3DSummary) -> str:
+    """Header lines, then per point type a table of coordinate ranges in its own units."""
+    last = s.first_frame + s.frames - 1
+    kinds = [t for t in TYPES if any(p.type == t for p in s.points)]
+    counts = ", ".join(f"{sum(p.type == t for p in s.points)} {_PLURAL[t]}" for t in kinds)
+    shown = "" if len(s.points) == s.total_points else f" of {s.total_points}"
+    channels = len(s.analog_labels)
+    lines = [
+        f"file:     {s.path}",
+        f"points:   {len(s.points)}{shown}" + (f" ({counts})" if counts else ""),
+        f"frames:   {s.frames} ({s.first_frame}..{last}) at {s.rate:g} Hz "
+        f"= {s.duration:.3f} s",
+        f"units:    {s.units}",
+        f"analogs:  {channels}" + (f" at {s.analog_rate:g} Hz" if channels else ""),
+    ]
+    for t in kinds:
+        group = tuple(p for p in s.points if p.type == t)
+        units = sorted({p.units or "no unit" for p in group})
+        lines += ["", f"{_PLURAL[t]}: coordinate range ({', '.join(units)}, "
+                  "valid samples only)"]
+        lines += _table(group)
+    if channels:
+        names = ", ".join(f"{lab} ({u})" if u else lab
+                          for lab, u in zip(s.analog_labels, s.analog_units, strict=True))
+        lines += ["", *textwrap.wrap(f"analog channels: {names}", 100,
+                                     subsequent_indent="  ")]
     return "\n".join(lines)

@@ -1,39 +1,45 @@
-"""Read any C3D file without letting a damaged one hurt the user's process.
+"""The C3D format, decoded once: header, parameter section, processor types, data layout.
 
-ezc3d 1.7.2 can allocate gigabytes or never return on a corrupted file, so a
-file is first checked here in pure Python (header, every parameter record, the
-size the data section needs) and only then read by ezc3d in a child process
-with a wall-clock timeout and, on POSIX, an address-space limit
-(:mod:`.c3d_probe`). Every refusal is an :class:`ArmsAnimationError` naming the
-file and what is wrong.
+:func:`inspect_c3d` reads the header and the parameter section (never the
+data) and settles where every frame lies, following SPEC section 10 and what
+BTK (the library behind Mokka) reads: tolerable quirks become one-line
+warnings, true damage an :class:`ArmsAnimationError` naming the file. Every
+size is checked against the file's size before anything is allocated, so a
+damaged file costs at most a read of its header and parameter blocks.
 """
 
 from __future__ import annotations
 
-import json
 import os
+import stat
 import struct
-import subprocess
-import sys
-import tempfile
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Any
+
+import numpy as np
 
 from ..errors import ArmsAnimationError
 
 BLOCK = 512
-_PROCESSORS = {84: "Intel", 85: "DEC", 86: "MIPS"}
-_TYPE_SIZES = {-1: 1, 1: 1, 2: 2, 4: 4}
-PROBE_TIMEOUT_S = 10.0  # plus PROBE_BYTES_PER_S of reading time for big (valid) files
-PROBE_BYTES_PER_S = 10 * 1024**2
-PROBE_MEMORY_BYTES = 2 * 1024**3
-MAX_PARAMETER_BLOCKS = 255  # the count is one byte
+INTEL, DEC, MIPS = 84, 85, 86
+PROCESSORS = {INTEL: "Intel", DEC: "DEC", MIPS: "SGI/MIPS"}
+_TYPES = (-1, 1, 2, 4)  # character, byte, 16-bit integer, float
+_LONG = 65535  # a header frame field at its limit: the count is in the parameters
+
+
+def decode_floats(raw: bytes | np.ndarray, processor: int) -> np.ndarray:
+    """4-byte floats in the file's convention, as float32 (DEC is VAX F: swapped words, /4)."""
+    buf = np.frombuffer(raw, dtype=np.uint8) if isinstance(raw, bytes | bytearray) else raw
+    if processor == MIPS:
+        return buf.view(">f4").astype(np.float32)
+    if processor == DEC:
+        swapped = buf.reshape(-1, 2, 2)[:, ::-1, :].reshape(-1).copy().view("<f4")
+        return swapped / np.float32(4.0)
+    return buf.view("<f4")
 
 
 @dataclass(frozen=True)
 class Parameter:
-    """One parameter record: raw bytes plus what is needed to decode them."""
+    """One parameter record: its raw values and what is needed to decode them."""
 
     group: str
     name: str
@@ -43,304 +49,400 @@ class Parameter:
     offset: int  # byte offset of the record in the file
     processor: int
 
-    def ints(self) -> list[int]:
-        """Integer values (type 1 as unsigned bytes, type 2 as signed 16-bit)."""
-        if self.type == 1:
-            return list(self.data)
+    def numbers(self) -> np.ndarray:
+        """The values, flat in file order: int64 for bytes and integers, float64 for floats."""
+        if self.type == 4:
+            return decode_floats(self.data, self.processor).astype(np.float64)
         if self.type == 2:
-            fmt = ">" if self.processor == 86 else "<"
-            return list(struct.unpack(f"{fmt}{len(self.data) // 2}h", self.data))
-        if self.type == 4:
-            return [int(v) for v in self.floats()]
-        raise ValueError("not numeric")
+            order = ">" if self.processor == MIPS else "<"
+            return np.frombuffer(self.data, dtype=order + "i2").astype(np.int64)
+        if self.type == 1:
+            return np.frombuffer(self.data, dtype=np.int8).astype(np.int64)
+        return np.zeros(0, dtype=np.int64)
 
-    def uints(self) -> list[int]:
-        """16-bit values read as unsigned (frame counts above 32767)."""
-        return [v & 0xFFFF for v in self.ints()] if self.type == 2 else self.ints()
-
-    def floats(self) -> list[float]:
-        if self.type == 4:
-            return [decode_float(self.data[i : i + 4], self.processor)
-                    for i in range(0, len(self.data), 4)]
-        return [float(v) for v in self.ints()]
+    def count(self) -> int | None:
+        """The first value as a count (16-bit integers read unsigned), None if absent."""
+        values = self.numbers()
+        if not len(values) or self.type == -1:
+            return None
+        if self.type == 2:
+            return int(values[0]) & 0xFFFF
+        if self.type == 1:
+            return int(values[0]) & 0xFF
+        v = float(values[0])
+        return int(v) if np.isfinite(v) and 0 <= v < 2**31 else None
 
     def strings(self) -> list[str]:
-        """Character data split by the first dimension, trailing blanks removed."""
+        """Character values split by the first dimension, trailing blanks and NULs stripped."""
         text = self.data.decode("latin-1")
-        if not self.dims:
+        if len(self.dims) < 2:
             return [text.rstrip(" \x00")]
         width = self.dims[0]
         if width == 0:
             return []
         return [text[i : i + width].rstrip(" \x00") for i in range(0, len(text), width)]
 
+    def value(self) -> np.ndarray | list[str]:
+        return self.strings() if self.type == -1 else self.numbers()
+
 
 @dataclass(frozen=True)
 class C3DStructure:
-    """What the pure-Python check learned about a file."""
+    """Where everything lies in one C3D file, settled and checked against its size."""
 
     path: str
     size: int
     processor: int
-    point_count: int
-    analog_values_per_frame: int  # header word 3: channels x samples per frame
-    first_frame: int
-    frame_count: int
-    rate: float
     is_float: bool
+    scale: float  # the point scale in force (the header's unless it is unusable)
+    point_count: int
+    analog_values: int  # per frame: analog channels x samples per frame
+    analog_samples: int  # samples of each channel per frame
+    first_frame: int
+    frame_count: int  # frames actually read (a truncated file: those that exist)
+    rate: float
     data_start: int  # byte offset of the data section
     frame_bytes: int
     parameters: dict[str, dict[str, Parameter]] = field(repr=False)
-    records: tuple[Parameter, ...] = field(repr=False)
-    layout: tuple[tuple[int, str], ...] = field(repr=False)  # (offset, group) of each record
+    layout: tuple[tuple[int, str], ...] = field(repr=False)  # (offset, group) per record
     section_end: int = 0  # byte offset where the parameter section ends
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def analog_channels(self) -> int:
+        return self.analog_values // self.analog_samples if self.analog_samples else 0
 
     def get(self, group: str, name: str) -> Parameter | None:
-        return self.parameters.get(group, {}).get(name)
+        return self.parameters.get(group.upper(), {}).get(name.upper())
 
 
-def decode_float(raw: bytes, processor: int) -> float:
-    """One 4-byte float in the file's processor convention (DEC is VAX F-float)."""
-    if processor == 86:
-        return struct.unpack(">f", raw)[0]
-    if processor == 85:
-        # VAX F: the 16-bit words are swapped and the exponent is biased by 2 more.
-        ieee = struct.unpack("<f", raw[2:4] + raw[0:2])[0]
-        return ieee / 4.0
-    return struct.unpack("<f", raw)[0]
+class _Fail(ArmsAnimationError):
+    pass
 
 
-def _fail(path: str, what: str) -> ArmsAnimationError:
-    return ArmsAnimationError(f"{path}: {what}")
+def _open_regular(path: str):
+    """Open a regular file for reading; a FIFO, device or directory is refused at once."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise _Fail(f"{path}: no such file") from None
+    except OSError as exc:
+        raise _Fail(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise _Fail(f"{path}: is a directory, not a C3D file")
+    if not stat.S_ISREG(st.st_mode):
+        raise _Fail(f"{path}: is not a regular file (a pipe or a device), not a C3D file")
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except OSError as exc:
+        raise _Fail(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):  # swapped for something else between stat and open
+        os.close(fd)
+        raise _Fail(f"{path}: is not a regular file, not a C3D file")
+    return os.fdopen(fd, "rb"), st.st_size
 
 
-def _u16(buf: bytes, pos: int, processor: int) -> int:
-    return struct.unpack(">H" if processor == 86 else "<H", buf[pos : pos + 2])[0]
+class _Walk:
+    """The parameter records, walked once with every bound checked (SPEC section 10)."""
+
+    def __init__(self, path: str, buf: bytes, base: int, processor: int, data_start: int):
+        self.path, self.buf, self.base, self.processor = path, buf, base, processor
+        self.data_start = data_start
+        self.order = ">" if processor == MIPS else "<"
+        self.groups: dict[int, str] = {}
+        self.records: list[tuple[int, str, int, tuple[int, ...], bytes, int]] = []
+        self.layout: list[tuple[int, int]] = []
+        self.warnings: list[str] = []
+        self.end = 4  # where the records end (relative to the section start)
+
+    def fail(self, at: int, what: str) -> _Fail:
+        return _Fail(f"{self.path}: parameter section is damaged at byte {self.base + at} "
+                     f"({what})")
+
+    def need(self, at: int, upto: int, what: str) -> None:
+        if upto > len(self.buf):
+            raise _Fail(f"{self.path}: {what} at byte {self.base + at} runs on into the data, "
+                        f"which starts at byte {self.data_start}")
+
+    def run(self) -> None:
+        buf, pos = self.buf, 4
+        while True:
+            self.need(pos, pos + 1, "the parameter section")
+            nchars = abs(struct.unpack_from("b", buf, pos)[0])
+            if nchars == 0:
+                self.end = pos + 1
+                return
+            self.need(pos, pos + 2 + nchars + 2, "a parameter record")
+            gid = struct.unpack_from("b", buf, pos + 1)[0]
+            if gid == 0:
+                raise self.fail(pos, "a record with group id 0")
+            raw_name = buf[pos + 2 : pos + 2 + nchars]
+            if not all(0x20 <= c < 0x7F for c in raw_name):
+                raise self.fail(pos, f"record name {raw_name!r} is not text")
+            name = raw_name.decode("ascii").upper()
+            name_end = pos + 2 + nchars
+            offset = struct.unpack_from(self.order + "H", buf, name_end)[0]
+            body = name_end + 2
+            if gid < 0:
+                self.need(pos, body + 1, f"group {name}")
+                rec_end = body + 1 + buf[body]
+                self.need(pos, rec_end, f"group {name}")
+                self.groups.setdefault(-gid, name)
+                if self.groups[-gid] != name:
+                    self.warnings.append(f"group id {-gid} is defined twice ({self.groups[-gid]}"
+                                         f" and {name}): the first stands")
+            else:
+                self.need(pos, body + 2, f"parameter {name}")
+                ptype = struct.unpack_from("b", buf, body)[0]
+                if ptype not in _TYPES:
+                    raise self.fail(pos, f"parameter {name} has unknown type {ptype}")
+                ndims = buf[body + 1]
+                if ndims > 7:
+                    raise self.fail(pos, f"parameter {name} has {ndims} dimensions")
+                self.need(pos, body + 2 + ndims, f"parameter {name}")
+                dims = tuple(buf[body + 2 : body + 2 + ndims])
+                values_at = body + 2 + ndims
+                values_end = values_at + int(np.prod(dims, dtype=np.int64)) * abs(ptype)
+                self.need(pos, values_end + 1, f"parameter {name}")
+                if offset and values_end > name_end + offset:
+                    raise self.fail(pos, f"parameter {name} holds {values_end - values_at} "
+                                    "bytes of values but the next record starts "
+                                    f"{values_end - name_end - offset} bytes before they end")
+                rec_end = values_end + 1 + buf[values_end]
+                if offset and rec_end > name_end + offset:
+                    rec_end = name_end + offset  # its description is cut short: values intact
+                self.need(pos, rec_end, f"parameter {name}")
+                self.records.append((gid, name, ptype, dims, bytes(buf[values_at:values_end]),
+                                     self.base + pos))
+            self.layout.append((self.base + pos, abs(gid)))
+            self.end = rec_end
+            if offset == 0:
+                return
+            nxt = name_end + offset
+            if nxt >= len(self.buf):
+                self.warnings.append(f"the record after {name} would lie in the data: "
+                                     "the parameters end there")
+                return
+            pos = nxt
+
+    def parameters(self) -> dict[str, dict[str, Parameter]]:
+        params: dict[str, dict[str, Parameter]] = {g: {} for g in self.groups.values()}
+        orphans: dict[int, list[str]] = {}
+        twice: dict[str, list[str]] = {}
+        for gid, name, ptype, dims, data, at in self.records:
+            group = self.groups.get(gid)
+            if group is None:
+                orphans.setdefault(gid, []).append(name)
+                continue
+            if name in params[group]:
+                twice.setdefault(group, []).append(name)
+                continue
+            params[group][name] = Parameter(group, name, ptype, dims, data, at, self.processor)
+        for gid, names in orphans.items():
+            self.warnings.append(f"{len(names)} parameter(s) of undefined group {gid} ignored "
+                                 f"({', '.join(names[:4])}{' ...' if len(names) > 4 else ''})")
+        for group, names in twice.items():
+            self.warnings.append(f"{len(names)} parameter(s) of group {group} defined twice "
+                                 f"({', '.join(names[:4])}{' ...' if len(names) > 4 else ''}): "
+                                 "the first definitions stand")
+        return params
 
 
-def _printable(name: bytes) -> bool:
-    return bool(name) and all(0x20 <= c < 0x7F for c in name)
-
-
-def _walk_parameters(path: str, buf: bytes, start: int, end: int, processor: int, base: int):
-    """Every group and parameter record, with bounds checked against ``end``.
-
-    Positions are indices into ``buf``; ``base`` turns them into file offsets for messages.
-    """
-    groups: dict[int, str] = {}
-    order: list[tuple[int, int]] = []  # (file offset, group id) of every record
-    raw: list[tuple[int, str, int, tuple[int, ...], bytes, int]] = []
-    pos = start
-    while pos + 2 <= end:
-        at = base + pos
-        nchars = struct.unpack("b", buf[pos : pos + 1])[0]
-        if nchars == 0:
-            break
-        gid = struct.unpack("b", buf[pos + 1 : pos + 2])[0]
-        name_end = pos + 2 + abs(nchars)
-        if gid == 0 or name_end + 2 > end:
-            raise _fail(path, f"parameter section is corrupt at byte {at} (bad record header)")
-        name = buf[pos + 2 : name_end]
-        if not _printable(name):
-            raise _fail(path, f"parameter section is corrupt at byte {at} "
-                        f"(record name {name!r} is not text)")
-        name_s = name.decode("ascii").upper()
-        order.append((at, abs(gid)))
-        offset = _u16(buf, name_end, processor)
-        nxt = name_end + offset if offset else 0
-        body = name_end + 2
-        if gid < 0:
-            if body + 1 > end:
-                raise _fail(path, f"group {name_s} at byte {at} runs past the section")
-            rec_end = body + 1 + buf[body]
-            groups.setdefault(-gid, name_s)
-        else:
-            if body + 2 > end:
-                raise _fail(path, f"parameter {name_s} at byte {at} runs past the section")
-            ptype = struct.unpack("b", buf[body : body + 1])[0]
-            if ptype not in _TYPE_SIZES:
-                raise _fail(path, f"parameter {name_s} at byte {at} has unknown type {ptype}")
-            ndims = buf[body + 1]
-            if ndims > 7 or body + 2 + ndims > end:
-                raise _fail(path, f"parameter {name_s} at byte {at} has {ndims} dimensions")
-            dims = tuple(buf[body + 2 : body + 2 + ndims])
-            count = 1
-            for d in dims:
-                count *= d
-            data_start = body + 2 + ndims
-            data_end = data_start + count * _TYPE_SIZES[ptype]
-            if data_end + 1 > end:
-                raise _fail(path, f"parameter {name_s} at byte {at} claims {count} values "
-                            "running past the parameter section")
-            rec_end = data_end + 1 + buf[data_end]
-            raw.append((gid, name_s, ptype, dims, bytes(buf[data_start:data_end]), at))
-        if rec_end > end:
-            raise _fail(path, f"record {name_s} at byte {at} runs past the section")
-        if nxt == 0 or nxt >= end:
-            break
-        if nxt != rec_end:
-            raise _fail(path, f"parameter section is corrupt: record {name_s} at byte {at} "
-                        f"ends at byte {base + rec_end} but says the next one is at "
-                        f"byte {base + nxt}")
-        pos = nxt
-    params: dict[str, dict[str, Parameter]] = {g: {} for g in groups.values()}
-    records = []
-    for gid, name_s, ptype, dims, data, pos in raw:
-        if gid not in groups:
-            raise _fail(path, f"parameter {name_s} at byte {pos} belongs to undefined group {gid}")
-        p = Parameter(groups[gid], name_s, ptype, dims, data, pos, processor)
-        params[groups[gid]].setdefault(name_s, p)
-        records.append(p)
-    layout = tuple((off, groups.get(gid, "")) for off, gid in order)
-    return params, tuple(records), layout
+def _float(raw: bytes, processor: int) -> float:
+    return float(decode_floats(raw, processor)[0])
 
 
 def inspect_c3d(path: str | os.PathLike) -> C3DStructure:
-    """Check a file's structure in pure Python; raise ArmsAnimationError if unsafe."""
+    """Header and parameters of ``path`` and the data layout they settle; nothing else read."""
     p = str(path)
-    if not os.path.exists(p):
-        raise _fail(p, "no such file")
-    if os.path.isdir(p):
-        raise _fail(p, "is a directory, not a C3D file")
-    try:
-        size = os.path.getsize(p)
-        with open(p, "rb") as fh:
-            head = fh.read(BLOCK)
-            if len(head) < BLOCK:
-                raise _fail(p, f"not a C3D file (only {len(head)} bytes; a header is {BLOCK})")
-            if head[1] != 0x50:
-                raise _fail(p, "not a C3D file (header byte 2 is not the C3D signature 0x50)")
-            pblock = head[0]
-            if pblock < 2 or (pblock - 1) * BLOCK + 4 > size:
-                raise _fail(p, f"parameter section pointer {pblock} is outside the file")
-            fh.seek((pblock - 1) * BLOCK)
-            phead = fh.read(4)
-            nblocks = phead[2]
-            processor = phead[3]
-            span = (nblocks or MAX_PARAMETER_BLOCKS) * BLOCK
-            fh.seek((pblock - 1) * BLOCK)
-            pbuf = fh.read(span)
-    except OSError as exc:
-        raise _fail(p, f"cannot be read ({exc.strerror or exc})") from None
-    if processor not in _PROCESSORS:
-        raise _fail(p, f"unknown processor type {processor} in the parameter section")
-    point_count = _u16(head, 2, processor)
-    analog_values = _u16(head, 4, processor)
-    first = _u16(head, 6, processor)
-    last = _u16(head, 8, processor)
-    scale = decode_float(head[12:16], processor)
-    data_block = _u16(head, 16, processor)
-    hrate = decode_float(head[20:24], processor)
-
-    base = (pblock - 1) * BLOCK
-    params, records, layout = _walk_parameters(p, pbuf, 4, len(pbuf), processor, base)
-    section_end = (pblock - 1) * BLOCK + len(pbuf)
-    point = params.get("POINT")
-    if point is None or "USED" not in point:
-        raise _fail(p, "has no POINT:USED parameter")
-    used = point["USED"].uints()
-    if len(used) != 1:
-        raise _fail(p, "POINT:USED is not a single number")
-    if used[0] != point_count:
-        raise _fail(p, f"header says {point_count} points but POINT:USED says {used[0]}")
-
-    rate = hrate
-    if "RATE" in point and point["RATE"].floats():
-        rate = point["RATE"].floats()[0]
-    if not (rate == rate and 0 < rate < 1e7):
-        raise _fail(p, f"point rate {rate!r} is not a positive number")
-    if not (scale == scale and scale != 0 and abs(scale) < 1e30):
-        raise _fail(p, f"header scale factor {scale!r} is invalid")
-
-    frames = last - first + 1 if last >= first else 0
-    if "FRAMES" in point and point["FRAMES"].type in (2, 4):
-        pframes = point["FRAMES"].uints()[0] if point["FRAMES"].type == 2 else int(
-            point["FRAMES"].floats()[0])
-        if pframes != frames and frames < 65535:
-            raise _fail(p, f"header says {frames} frames but POINT:FRAMES says {pframes}")
-        frames = max(frames, pframes)
-    if frames >= 65535:
-        frames = _long_frame_count(p, params, first, frames)
-
-    if data_block < pblock + max(nblocks, 1):
-        raise _fail(p, f"data section block {data_block} overlaps the header or parameters")
-    data_start = (data_block - 1) * BLOCK
-    value_bytes = 4 if scale < 0 else 2
-    frame_bytes = (4 * point_count + analog_values) * value_bytes
-    need = frames * frame_bytes
-    if data_start + need > size:
-        raise _fail(p, f"is truncated or its header is wrong: {frames} frames of "
-                    f"{point_count} points and {analog_values} analog values need "
-                    f"{data_start + need} bytes, the file has {size}")
-    return C3DStructure(p, size, processor, point_count, analog_values, first, frames, rate,
-                        scale < 0, data_start, frame_bytes, params, records, layout,
-                        section_end)
-
-
-def _long_frame_count(p: str, params: dict, first: int, frames: int) -> int:
-    """Frames beyond 65535: TRIAL:ACTUAL_*_FIELD (two 16-bit words) or POINT:LONG_FRAMES."""
-    trial = params.get("TRIAL", {})
-    end_p, start_p = trial.get("ACTUAL_END_FIELD"), trial.get("ACTUAL_START_FIELD")
-    if end_p is not None and end_p.type == 2 and len(end_p.data) == 4:
-        lo, hi = end_p.uints()
-        start = first
-        if start_p is not None and start_p.type == 2 and len(start_p.data) == 4:
-            slo, shi = start_p.uints()
-            start = slo + 65536 * shi
-        return max(frames, lo + 65536 * hi - start + 1)
-    long_p = params.get("POINT", {}).get("LONG_FRAMES")
-    if long_p is not None and long_p.type in (2, 4):
-        return max(frames, int(long_p.floats()[0]))
-    return frames
-
-
-def point_scale(s: C3DStructure) -> float:
-    """POINT:SCALE if present (integer files multiply by it), else the header's."""
-    param = s.get("POINT", "SCALE")
-    if param is not None and param.type == 4 and param.data:
-        return param.floats()[0]
-    return -1.0 if s.is_float else 1.0
-
-
-_PROBE = Path(__file__).with_name("c3d_probe.py")
-
-
-def probe_c3d(structure: C3DStructure, timeout: float | None = None) -> dict[str, Any]:
-    """Read a checked file with ezc3d in a sandboxed child; return per-point ranges.
-
-    The child is started by file path (not ``-m``) so it works whatever the
-    package is called (``arms_animation`` or Blender's ``bl_ext...``); it gets
-    this process's ``sys.path`` so it finds the same ezc3d and numpy.
-    """
-    p = structure.path
-    if timeout is None:  # the size was checked, so a big allowance means a big real file
-        timeout = PROBE_TIMEOUT_S + structure.size / PROBE_BYTES_PER_S
-    layout = {
-        "data_start": structure.data_start, "frames": structure.frame_count,
-        "points": structure.point_count, "analog_values": structure.analog_values_per_frame,
-        "is_float": structure.is_float, "processor": structure.processor,
-        "scale": point_scale(structure),
-    }
-    with tempfile.TemporaryDirectory(prefix="arms_c3d_") as tmp:
-        out = os.path.join(tmp, "summary.json")
-        env = dict(os.environ)
-        env.update(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
-        cmd = [sys.executable, "-I", str(_PROBE), os.path.abspath(p), out,
-               json.dumps([x for x in sys.path if x]), str(PROBE_MEMORY_BYTES),
-               json.dumps(layout)]
+    fh, size = _open_regular(p)
+    with fh:
         try:
-            proc = subprocess.run(cmd, env=env, timeout=timeout, capture_output=True,
-                                  stdin=subprocess.DEVNULL)
-        except subprocess.TimeoutExpired:
-            raise _fail(p, f"could not be read as C3D (reader gave up after {timeout:g} s)") \
-                from None
+            return _inspect(p, fh, size)
         except OSError as exc:
-            raise _fail(p, f"could not be read as C3D (reader did not start: {exc})") from None
-        if proc.returncode != 0 or not os.path.exists(out):
-            lines = proc.stderr.decode("utf-8", "replace").strip().splitlines()
-            why = lines[-1] if lines else f"reader exited with status {proc.returncode}"
-            if proc.returncode < 0:
-                why = f"reader was killed by signal {-proc.returncode}"
-            raise _fail(p, f"could not be read as C3D ({why[:200]})")
-        with open(out, encoding="utf-8") as fh:
-            return json.load(fh)
+            raise _Fail(f"{p}: cannot be read ({exc.strerror or exc})") from None
+
+
+def _inspect(p: str, fh, size: int) -> C3DStructure:
+    warnings: list[str] = []
+    head = fh.read(BLOCK)
+    if len(head) < BLOCK:
+        raise _Fail(f"{p}: not a C3D file (only {len(head)} bytes; a header is {BLOCK})")
+    if head[1] != 0x50:
+        raise _Fail(f"{p}: not a C3D file (header byte 2 is not the C3D signature 0x50)")
+    pblock = head[0]
+    base = (pblock - 1) * BLOCK
+    if pblock < 2 or base + 4 > size:
+        raise _Fail(f"{p}: parameter section pointer {pblock} is outside the file")
+    fh.seek(base)
+    phead = fh.read(4)
+    nblocks, processor = phead[2], phead[3]
+    if processor in (1, 2, 3):
+        warnings.append(f"processor type {processor} should be {processor + 83}: "
+                        f"read as {PROCESSORS[processor + 83]}")
+        processor += 83
+    if processor not in PROCESSORS:
+        raise _Fail(f"{p}: unknown processor type {processor} in the parameter section "
+                    "(84 Intel, 85 DEC, 86 SGI/MIPS)")
+    order = ">" if processor == MIPS else "<"
+    words = struct.unpack_from(order + "5H", head, 2)
+    point_count, analog_values, first, last = words[0], words[1], words[2], words[3]
+    scale = _float(head[12:16], processor)
+    data_block, analog_samples = struct.unpack_from(order + "2H", head, 16)
+    rate = _float(head[20:24], processor)
+
+    data_start = (data_block - 1) * BLOCK
+    if data_block <= pblock:
+        raise _Fail(f"{p}: data section block {data_block} overlaps the header or parameters")
+    if data_start > size:
+        raise _Fail(f"{p}: is truncated: its data section starts at byte {data_start}, "
+                    f"the file has {size} bytes")
+    fh.seek(base)
+    walk = _Walk(p, fh.read(data_start - base), base, processor, data_start)
+    walk.run()
+    params = walk.parameters()
+    warnings += walk.warnings
+    declared_end = base + nblocks * BLOCK
+    records_end = base + walk.end
+    if records_end > declared_end:
+        warnings.append(f"the parameter records run past the {nblocks} blocks the section "
+                        f"declares (to byte {records_end}); the data starts later: read")
+    elif declared_end > data_start:
+        warnings.append(f"the parameter section declares {nblocks} blocks, more than lie "
+                        f"before the data (block {data_block}): the header's data start is "
+                        "trusted")
+    if not walk.records:
+        warnings.append("has no parameters: points from the header alone")
+    elif "POINT" not in params:
+        warnings.append("has no POINT group: points from the header alone")
+
+    def get(group: str, name: str) -> Parameter | None:
+        return params.get(group, {}).get(name)
+
+    # Scale: the header's wins (BTK; MACsample.c3d reads right only that way).
+    pscale = get("POINT", "SCALE")
+    pscale_v = float(pscale.numbers()[0]) if pscale is not None and pscale.type == 4 \
+        and pscale.data else None
+    if not (np.isfinite(scale) and scale != 0 and abs(scale) < 1e30):
+        if pscale_v is None or not (np.isfinite(pscale_v) and pscale_v != 0):
+            raise _Fail(f"{p}: header scale factor {scale!r} is unusable and POINT:SCALE "
+                        "gives none")
+        warnings.append(f"header scale {scale!r} is unusable: POINT:SCALE {pscale_v:g} used")
+        scale = pscale_v
+    elif pscale_v is not None and abs(pscale_v - scale) > np.finfo(np.float32).eps:
+        warnings.append(f"header scale {scale:g} and POINT:SCALE {pscale_v:g} disagree: "
+                        "the header's is used")
+    is_float = scale < 0
+
+    # Rate: the header's; POINT:RATE only where the header's is 0.
+    if not (np.isfinite(rate) and rate > 0):
+        prate = get("POINT", "RATE")
+        prate_v = float(prate.numbers()[0]) if prate is not None and prate.type != -1 \
+            and prate.data else 0.0
+        if not (np.isfinite(prate_v) and prate_v > 0):
+            raise _Fail(f"{p}: has no frame rate (header {rate!r}, no usable POINT:RATE)")
+        rate = prate_v
+    if rate > 1e7:
+        raise _Fail(f"{p}: frame rate {rate:g} Hz is not plausible")
+
+    first, count = _frames(p, params, first, last, warnings)
+
+    # Header against parameters: the reading the file's size holds, with a warning.
+    room = size - data_start
+    value_bytes = 4 if is_float else 2
+    header = (point_count, analog_values, analog_samples or 1)
+    used = get("POINT", "USED")
+    pused = used.count() if used is not None else None
+    aused_p = get("ANALOG", "USED")
+    aused = aused_p.count() if aused_p is not None else None
+    spfs = {analog_samples or 1}
+    arate = get("ANALOG", "RATE")
+    if arate is not None and arate.type != -1 and arate.data:
+        ratio = float(arate.numbers()[0]) / rate
+        if np.isfinite(ratio) and 0.5 <= ratio < 65536 and abs(ratio - round(ratio)) < 1e-3:
+            spfs.add(int(round(ratio)))
+    readings = [header]
+    for pts in dict.fromkeys([point_count, pused if pused is not None else point_count]):
+        readings.append((pts, analog_values, analog_samples or 1))
+        if aused is not None:
+            readings += [(pts, aused * s, s) for s in sorted(spfs)]
+    readings = list(dict.fromkeys(readings))
+
+    def need(reading) -> int:
+        return count * (4 * reading[0] + reading[1]) * value_bytes
+
+    chosen = header
+    disagree = [r for r in readings if r[:2] != header[:2]]
+    if disagree:
+        fits = [r for r in readings if 0 <= room - need(r) < BLOCK]
+        what = (f"header says {point_count} points and {analog_values} analog values per "
+                f"frame, the parameters {pused if pused is not None else point_count} points "
+                f"and {aused if aused is not None else '?'} analog channels")
+        if fits and fits[0] == header:
+            warnings.append(f"{what}: the file's size matches the header's, kept")
+        elif fits:
+            chosen = fits[0]
+            warnings.append(f"{what}: the file's size matches {chosen[0]} points and "
+                            f"{chosen[1]} analog values per frame, used")
+        else:
+            warnings.append(f"{what}: the file's size matches neither, the header's is used")
+    points, analog_values, analog_samples = chosen
+    if analog_values % analog_samples:
+        warnings.append(f"{analog_values} analog values per frame are not whole samples of "
+                        f"{analog_samples} per channel: analog channels not read")
+        analog_samples = 0
+    frame_bytes = (4 * points + analog_values) * value_bytes
+    if count * frame_bytes > room:
+        raise _Fail(f"{p}: is truncated: {count} frames of {frame_bytes} bytes from byte "
+                    f"{data_start} need {data_start + count * frame_bytes} bytes, the file has "
+                    f"{size}: it holds {max(room, 0) // frame_bytes} whole frames")
+
+    layout = tuple((off, walk.groups.get(gid, "")) for off, gid in walk.layout)
+    return C3DStructure(
+        path=p, size=size, processor=processor, is_float=is_float, scale=scale,
+        point_count=points, analog_values=analog_values, analog_samples=analog_samples,
+        first_frame=first, frame_count=count, rate=rate, data_start=data_start,
+        frame_bytes=frame_bytes, parameters=params, layout=layout,
+        section_end=min(declared_end, data_start), warnings=tuple(warnings))
+
+
+def _words32(param: Parameter | None) -> int | None:
+    """TRIAL:ACTUAL_*_FIELD: two unsigned 16-bit words, low word first."""
+    if param is None or param.type != 2 or len(param.data) != 4:
+        return None
+    lo, hi = (int(v) & 0xFFFF for v in param.numbers())
+    return lo + (hi << 16)
+
+
+def _frames(p: str, params: dict, first: int, last: int, warnings: list[str]) -> tuple[int, int]:
+    """First frame and frame count, by SPEC section 10's order of precedence."""
+    trial, point = params.get("TRIAL", {}), params.get("POINT", {})
+    start, end = _words32(trial.get("ACTUAL_START_FIELD")), _words32(trial.get("ACTUAL_END_FIELD"))
+    if start is not None and start != first:
+        if first != _LONG:
+            warnings.append(f"header's first frame {first} and TRIAL:ACTUAL_START_FIELD {start} "
+                            "disagree: the parameter's is used")
+        first = start
+    header_count = last - first + 1
+    if end is not None and end != last:
+        if last != _LONG:
+            warnings.append(f"header's last frame {last} and TRIAL:ACTUAL_END_FIELD {end} "
+                            "disagree: the parameter's is used")
+        last = end
+    count = last - first + 1
+    if end is None and (header_count >= _LONG or last == _LONG):
+        long_frames = point.get("LONG_FRAMES")
+        n = long_frames.count() if long_frames is not None else None
+        if n is not None and n >= count:
+            count = n
+    frames_p = point.get("FRAMES")
+    n = frames_p.count() if frames_p is not None else None
+    if n is not None and n != count and count < _LONG:
+        warnings.append(f"POINT:FRAMES says {n} frames, the header {count}: the header's is used")
+    if count < 0:
+        raise _Fail(f"{p}: frame range {first}..{last} is empty")
+    if first == 0:
+        warnings.append("first frame 0 read as 1 (C3D counts frames from 1)")
+        first = 1
+    return first, count

@@ -1,0 +1,267 @@
+"""Read a C3D recording in-process: numpy over the layout :func:`.format.inspect_c3d` settled.
+
+The data section is memory-mapped, never read whole, and decoded with a
+handful of vectorised numpy operations (no per-frame Python work). What is
+read, warned and refused, and why, is in ``docs/c3d-reading.md``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ArmsAnimationError
+from .format import DEC, MIPS, C3DStructure, Parameter, decode_floats, inspect_c3d
+
+TYPES = ("marker", "angle", "force", "moment", "power", "scalar")
+_TYPE_GROUPS = {"angle": ("ANGLES", "ANGLE_UNITS", "deg"), "force": ("FORCES", "FORCE_UNITS", "N"),
+                "moment": ("MOMENTS", "MOMENT_UNITS", "Nmm"),
+                "power": ("POWERS", "POWER_UNITS", "W"), "scalar": ("SCALARS", "SCALAR_UNITS", "")}
+_METRES = {"mm": 0.001, "cm": 0.01, "m": 1.0}
+
+
+@dataclass(frozen=True)
+class Recording:
+    """One C3D recording as plain arrays; markers in metres, NaN for every invalid sample."""
+
+    path: str
+    labels: tuple[str, ...]
+    descriptions: tuple[str, ...]
+    types: tuple[str, ...]
+    units: tuple[str, ...]
+    point_units: str
+    rate: float
+    first_frame: int
+    points: np.ndarray  # (frames, points, 3)
+    residuals: np.ndarray  # (frames, points)
+    analog: np.ndarray  # (samples, channels)
+    analog_labels: tuple[str, ...]
+    analog_units: tuple[str, ...]
+    analog_rate: float
+    parameters: dict[str, dict[str, object]]
+    x_screen: str
+    y_screen: str
+    warnings: tuple[str, ...]
+
+    @property
+    def frames(self) -> int:
+        return int(self.points.shape[0])
+
+    def parameter(self, group: str, name: str, default=None):
+        """GROUP:NAME's value (an array of numbers or a list of strings), case-insensitive."""
+        return self.parameters.get(group.upper(), {}).get(name.upper(), default)
+
+    def point(self, label: str) -> np.ndarray:
+        """(frames, 3) of the point ``label``: exact first, then case-insensitive if unique."""
+        if label in self.labels:
+            return self.points[:, self.labels.index(label)]
+        hits = [k for k, lab in enumerate(self.labels) if lab.upper() == label.upper()]
+        if len(hits) != 1:
+            raise KeyError(label)
+        return self.points[:, hits[0]]
+
+
+def _strings(s: C3DStructure, group: str, base: str) -> list[str]:
+    """GROUP:BASE, then BASE2, BASE3 ... (files with over 255 entries split them)."""
+    out: list[str] = []
+    p, i = s.get(group, base), 2
+    while p is not None and p.type == -1:
+        out += p.strings()
+        p, i = s.get(group, f"{base}{i}"), i + 1
+    return out
+
+
+def _numbers(s: C3DStructure, group: str, base: str) -> np.ndarray:
+    parts, p, i = [], s.get(group, base), 2
+    while p is not None and p.type != -1:
+        parts.append(p.numbers())
+        p, i = s.get(group, f"{base}{i}"), i + 1
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def _first_string(s: C3DStructure, group: str, name: str) -> str | None:
+    values = _strings(s, group, name)
+    return values[0].strip() if values else None
+
+
+def _unique(labels: list[str], warnings: list[str]) -> list[str]:
+    """Second and later uses of a label get ``_2``, ``_3`` ... (the first keeps its name)."""
+    seen: set[str] = set(labels)
+    counts: dict[str, int] = {}
+    out, changed = [], []
+    for lab in labels:
+        if lab not in counts:
+            counts[lab] = 1
+            out.append(lab)
+            continue
+        n = counts[lab]
+        while True:
+            n += 1
+            new = f"{lab}_{n}"
+            if new not in seen:
+                break
+        counts[lab] = n
+        seen.add(new)
+        out.append(new)
+        changed.append(new)
+    if changed:
+        warnings.append(f"{len(changed)} duplicate point label(s) made unique with a suffix: "
+                        f"{', '.join(changed[:4])}{' ...' if len(changed) > 4 else ''}")
+    return out
+
+
+def _raw(s: C3DStructure) -> np.ndarray:
+    """(frames, values per frame) of the data section, memory-mapped, in the file's order."""
+    per_frame = 4 * s.point_count + s.analog_values
+    if s.frame_count == 0 or per_frame == 0:
+        return np.zeros((s.frame_count, per_frame), dtype=np.float32)
+    if s.is_float and s.processor == DEC:
+        raw = np.memmap(s.path, dtype=np.uint8, mode="r", offset=s.data_start,
+                        shape=(s.frame_count * per_frame * 4,))
+        return decode_floats(raw, DEC).reshape(s.frame_count, per_frame)
+    order = ">" if s.processor == MIPS else "<"
+    dtype = order + ("f4" if s.is_float else "i2")
+    return np.memmap(s.path, dtype=dtype, mode="r", offset=s.data_start,
+                     shape=(s.frame_count, per_frame))
+
+
+def _validity(word: np.ndarray, is_float: bool) -> np.ndarray:
+    """The fourth word as the signed 16-bit validity/residual word (SPEC section 10)."""
+    if not is_float:
+        return word.astype(np.int16)
+    w = word.astype(np.float64)
+    finite = np.isfinite(w)
+    ints = np.trunc(np.where(finite, np.clip(w, -2.0**62, 2.0**62), -1.0)).astype(np.int64)
+    return (ints & 0xFFFF).astype(np.uint16).view(np.int16)
+
+
+def _points(s: C3DStructure, raw: np.ndarray, zero_is_gap: bool):
+    frames, n = s.frame_count, s.point_count
+    block = raw[:, : 4 * n].reshape(frames, n, 4)
+    xyz = block[:, :, :3].astype(np.float64)
+    word = _validity(block[:, :, 3], s.is_float)
+    invalid = word < 0
+    if not s.is_float:
+        xyz *= abs(s.scale)
+    if zero_is_gap:
+        invalid |= (xyz == 0.0).all(axis=2)
+    residuals = (word & 0xFF).astype(np.float64) * abs(s.scale)
+    residuals[invalid] = np.nan
+    xyz[invalid] = np.nan
+    return xyz, residuals
+
+
+def _analog(s: C3DStructure, raw: np.ndarray, warnings: list[str]):
+    channels = s.analog_channels
+    if channels == 0 or s.frame_count == 0:
+        return np.zeros((s.frame_count * max(s.analog_samples, 1), channels)), channels
+    values = raw[:, 4 * s.point_count :]
+    fmt = _first_string(s, "ANALOG", "FORMAT") or ""
+    if not s.is_float and fmt.upper() == "UNSIGNED":
+        values = values.view(values.dtype.str.replace("i", "u"))
+    data = values.reshape(s.frame_count * s.analog_samples, channels).astype(np.float64)
+
+    def per_channel(name: str, default: float) -> np.ndarray:
+        got = _numbers(s, "ANALOG", name)[:channels].astype(np.float64)
+        return np.concatenate([got, np.full(channels - len(got), default)])
+
+    offset = per_channel("OFFSET", 0.0)
+    if fmt.upper() == "UNSIGNED":
+        offset = offset.astype(np.int64) & 0xFFFF
+    gen = _numbers(s, "ANALOG", "GEN_SCALE")
+    gen_scale = float(gen[0]) if len(gen) else 1.0
+    if gen_scale == 0 or not np.isfinite(gen_scale):
+        warnings.append("ANALOG:GEN_SCALE is 0: 1 used")
+        gen_scale = 1.0
+    data -= offset
+    data *= per_channel("SCALE", 1.0) * gen_scale
+    return data, channels
+
+
+def _point_units(given: str | None, warnings: list[str]) -> str:
+    """POINT:UNITS as mm, cm or m; empty is mm, and a cut-short word (FP1's 'mete') is read."""
+    unit = (given or "").strip().lower()
+    if unit in _METRES:
+        return unit
+    if not unit:
+        warnings.append("POINT:UNITS is empty: read as mm")
+        return "mm"
+    for prefix, meaning in (("mil", "mm"), ("cen", "cm"), ("met", "m")):
+        if unit.startswith(prefix):
+            warnings.append(f"POINT:UNITS {given!r} read as {meaning}")
+            return meaning
+    warnings.append(f"POINT:UNITS {given!r} is not mm, cm or m: read as mm")
+    return "mm"
+
+
+def _types_and_units(s: C3DStructure, labels: list[str], point_units: str):
+    types = ["marker"] * len(labels)
+    units = [point_units] * len(labels)
+    index: dict[str, int] = {}
+    for k, lab in enumerate(labels):
+        index.setdefault(lab.upper(), k)
+    for kind, (names, unit_name, default) in _TYPE_GROUPS.items():
+        unit = _first_string(s, "POINT", unit_name)
+        for name in _strings(s, "POINT", names):
+            k = index.get(name.strip().upper())
+            if k is not None:
+                types[k] = kind
+                units[k] = unit if unit is not None else default
+    return types, units
+
+
+def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording:
+    """Read ``path`` as SPEC section 10 says; ArmsAnimationError (one line) if it is damaged.
+
+    ``zero_is_gap``: an exact (0, 0, 0) is an invalid sample (systems that mark gaps so);
+    by default it is a valid point at the origin.
+    """
+    s = inspect_c3d(path)
+    warnings = list(s.warnings)
+    try:
+        raw = _raw(s)
+        xyz, residuals = _points(s, raw, zero_is_gap)
+        analog, channels = _analog(s, raw, warnings)
+    except (OSError, ValueError) as exc:
+        raise ArmsAnimationError(f"{s.path}: data section cannot be read ({exc})") from None
+    del raw
+    n = s.point_count
+
+    labels = _strings(s, "POINT", "LABELS")
+    used_labels = [lab.strip() for lab in labels[:n]]
+    used_labels = [lab or f"uname*{k + 1}" for k, lab in enumerate(used_labels)]
+    used_labels += [f"uname*{k + 1}" for k in range(len(used_labels), n)]
+    descriptions = [d.strip() for d in _strings(s, "POINT", "DESCRIPTIONS")[:n]]
+    descriptions += [""] * (n - len(descriptions))
+
+    units_p = _first_string(s, "POINT", "UNITS")
+    point_units = _point_units(units_p, warnings if n else [])
+    types, units = _types_and_units(s, used_labels, point_units)
+    markers = np.array([t == "marker" for t in types], dtype=bool)
+    if markers.any():
+        xyz[:, markers] *= _METRES[point_units]
+
+    analog_labels = [lab.strip() for lab in _strings(s, "ANALOG", "LABELS")[:channels]]
+    analog_labels = [lab or f"uname*{k + 1}" for k, lab in enumerate(analog_labels)]
+    analog_labels += [f"uname*{k + 1}" for k in range(len(analog_labels), channels)]
+    analog_units = [u.strip() for u in _strings(s, "ANALOG", "UNITS")[:channels]]
+    analog_units += [""] * (channels - len(analog_units))
+
+    parameters = {g: {name: par.value() for name, par in group.items()}
+                  for g, group in s.parameters.items()}
+    return Recording(
+        path=s.path, labels=tuple(_unique(used_labels, warnings)),
+        descriptions=tuple(descriptions), types=tuple(types), units=tuple(units),
+        point_units=point_units, rate=float(s.rate), first_frame=s.first_frame,
+        points=xyz, residuals=residuals, analog=analog,
+        analog_labels=tuple(analog_labels), analog_units=tuple(analog_units),
+        analog_rate=float(s.rate * s.analog_samples) if channels else 0.0,
+        parameters=parameters,
+        x_screen=_first_string(s, "POINT", "X_SCREEN") or "+X",
+        y_screen=_first_string(s, "POINT", "Y_SCREEN") or "+Z",
+        warnings=tuple(warnings))
+
+
+__all__ = ["Recording", "read_c3d", "Parameter", "TYPES"]
