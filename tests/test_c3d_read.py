@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 import warnings
 from pathlib import Path
 
@@ -9,6 +10,7 @@ import numpy as np
 import pytest
 
 from arms_animation.core.c3d import read_c3d
+from arms_animation.core.errors import ArmsAnimationError
 
 SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 needs_samples = pytest.mark.skipif(not SAMPLES.is_dir(), reason=f"{SAMPLES} is absent")
@@ -138,3 +140,215 @@ def test_big_endian_and_integer_copies_of_one_trial_agree():
         both = np.isfinite(rec.points) & np.isfinite(ints.points)
         assert np.array_equal(np.isnan(rec.points), np.isnan(ints.points))
         assert np.abs(rec.points[both] - ints.points[both]).max() < 1e-4  # 0.1 mm of rounding
+
+
+# Reproducers for each tolerance rule of SPEC section 10, made from a file we write and
+# patched byte by byte; each rule both ways: the tolerated file reads right, a truly
+# damaged one is refused in one line.
+
+FRAMES = 40
+
+
+@pytest.fixture
+def ours(tmp_path):
+    """One of our own files: 15 points moving in a known way, one sample invalid."""
+    from arms_animation.core.c3d import write_c3d
+
+    pos = np.random.default_rng(3).uniform(-1.0, 1.0, (FRAMES, 15, 3))
+    pos[7, 2] = np.nan
+    path = tmp_path / "ours.c3d"
+    write_c3d(path, pos, 50)
+    return path, pos
+
+
+def _patch(path, out, *edits):
+    """A copy of ``path`` with (byte offset, struct format, value) edits, little-endian."""
+    data = bytearray(path.read_bytes())
+    for offset, fmt, value in edits:
+        struct.pack_into("<" + fmt, data, offset, value)
+    out = path.with_name(out)
+    out.write_bytes(bytes(data))
+    return out
+
+
+def _values_at(path, group, name) -> int:
+    """Byte offset of GROUP:NAME's values (after its header and dimensions)."""
+    from arms_animation.core.c3d.format import inspect_c3d
+
+    par = inspect_c3d(path).get(group, name)
+    return par.offset + 2 + len(name) + 2 + 2 + len(par.dims)
+
+
+def _record(path, group, name) -> int:
+    from arms_animation.core.c3d.format import inspect_c3d
+
+    return inspect_c3d(path).get(group, name).offset
+
+
+def _reads_right(path, pos, *warned):
+    rec = read_c3d(path)
+    assert rec.frames == FRAMES and rec.rate == pytest.approx(50)
+    assert np.array_equal(np.isnan(rec.points), np.isnan(pos))
+    assert np.nanmax(np.abs(rec.points - pos)) < 1e-6
+    for word in warned:
+        assert any(word in w for w in rec.warnings), rec.warnings
+    return rec
+
+
+def _refused(path, *words):
+    with pytest.raises(ArmsAnimationError) as err:
+        read_c3d(path)
+    msg = str(err.value)
+    assert "\n" not in msg and str(path) in msg
+    for word in words:
+        assert word in msg, msg
+    return msg
+
+
+def test_our_own_file_reads_back_with_no_warning(ours):
+    path, pos = ours
+    rec = _reads_right(path, pos)
+    assert rec.warnings == () and rec.labels[0] == "BACK" and rec.first_frame == 1
+    assert rec.types == ("marker",) * 15 and rec.point_units == "mm"
+    assert np.isnan(rec.residuals[7, 2]) and (rec.residuals[np.isfinite(rec.residuals)] == 0).all()
+
+
+def test_an_orphan_parameter_is_ignored_but_group_id_zero_is_refused(ours):
+    path, pos = ours
+    at = _record(path, "POINT", "DESCRIPTIONS") + 1
+    rec = _reads_right(_patch(path, "orphan.c3d", (at, "b", 9)), pos, "undefined group 9")
+    assert rec.descriptions == ("",) * 15
+    _refused(_patch(path, "zero.c3d", (at, "b", 0)), "group id 0")
+
+
+def test_records_past_the_declared_blocks_are_read_unless_they_reach_the_data(ours):
+    path, pos = ours
+    nblocks = 512 + 2  # the parameter section's block count (its records need 3)
+    _reads_right(_patch(path, "overflow.c3d", (nblocks, "B", 1)), pos, "run past the 1 blocks")
+    # The header's data start moved inside the records: they run on into the data.
+    _refused(_patch(path, "into_data.c3d", (16, "H", 3)), "runs on into the data")
+
+
+def test_a_section_declaring_blocks_beyond_the_data_start_trusts_the_data_start(ours):
+    path, pos = ours
+    _reads_right(_patch(path, "early.c3d", (512 + 2, "B", 40)), pos, "declares 40 blocks")
+    # Values claiming more bytes than lie before the next record: damaged, refused.
+    labels = _record(path, "POINT", "LABELS")
+    _refused(_patch(path, "overlong.c3d", (labels + 2 + 6 + 2 + 2, "B", 40)),
+             "next record starts")
+
+
+def test_a_wrong_header_point_or_analog_count_is_settled_by_the_files_size(ours):
+    path, pos = ours
+    _reads_right(_patch(path, "points.c3d", (2, "H", 20)), pos, "header says 20 points")
+    _reads_right(_patch(path, "analog.c3d", (4, "H", 16)), pos, "16 analog values")
+    # Header and ANALOG:USED agree on channels the data section does not hold.
+    both = _patch(path, "both.c3d", (4, "H", 16), (_values_at(path, "ANALOG", "USED"), "H", 16))
+    _refused(both, "truncated")
+
+
+def test_no_point_group_or_no_parameters_reads_the_points_from_the_header(ours):
+    path, pos = ours
+    group = _record(path, "POINT", "USED") - 10  # the POINT group record before it
+    nameless = _patch(path, "nopoint.c3d", (group + 2, "5s", b"PXINT"))
+    rec = _reads_right(nameless, pos, "no POINT group")
+    assert rec.labels == tuple(f"uname*{k}" for k in range(1, 16))
+    empty = _patch(path, "noparams.c3d", (512 + 4, "b", 0))
+    assert _reads_right(empty, pos, "no parameters").parameters == {}
+    # With nothing to check it against, a wrong header point count is refused.
+    _refused(_patch(path, "nopoint_bad.c3d", (group + 2, "5s", b"PXINT"), (2, "H", 20)),
+             "truncated")
+
+
+def test_a_parameter_defined_twice_keeps_the_first(ours):
+    path, pos = ours
+    rate = _record(path, "POINT", "RATE")  # renamed USED: a second USED, of 50.0
+    rec = _reads_right(_patch(path, "twice.c3d", (rate + 2, "4s", b"USED")), pos,
+                       "defined twice")
+    assert list(rec.parameter("POINT", "USED")) == [15] and len(rec.labels) == 15
+
+
+def test_a_zero_first_frame_reads_as_one_but_an_empty_range_is_refused(ours):
+    path, pos = ours
+    start = _values_at(path, "TRIAL", "ACTUAL_START_FIELD")
+    end = _values_at(path, "TRIAL", "ACTUAL_END_FIELD")
+    zero = _patch(path, "zero.c3d", (6, "H", 0), (8, "H", FRAMES - 1), (start, "H", 0),
+                  (end, "H", FRAMES - 1))
+    assert _reads_right(zero, pos, "first frame 0").first_frame == 1
+    _refused(_patch(path, "empty.c3d", (6, "H", 50), (8, "H", 10), (start, "H", 50),
+                    (end, "H", 10)), "is empty")
+
+
+def test_point_frames_off_by_one_keeps_the_header_but_a_short_file_is_refused(ours):
+    path, pos = ours
+    frames = _values_at(path, "POINT", "FRAMES")
+    _reads_right(_patch(path, "frames.c3d", (frames, "H", FRAMES + 1)), pos, "POINT:FRAMES")
+    end = _values_at(path, "TRIAL", "ACTUAL_END_FIELD")
+    longer = _patch(path, "longer.c3d", (8, "H", FRAMES + 9), (end, "H", FRAMES + 9))
+    _refused(longer, "truncated", f"holds {FRAMES} whole frames")
+
+
+def test_header_scale_wins_over_point_scale(ours):
+    path, pos = ours
+    scale = _values_at(path, "POINT", "SCALE")
+    _reads_right(_patch(path, "scale.c3d", (scale, "f", -0.5)), pos, "header's is used")
+
+
+def _convert(path, out, processor):
+    """Our (Intel, float) file rewritten for SGI/MIPS (86) or DEC (85), value by value."""
+    from arms_animation.core.c3d.format import inspect_c3d
+
+    s = inspect_c3d(path)
+    data = bytearray(path.read_bytes())
+
+    def floats(at, n):
+        values = np.frombuffer(bytes(data[at : at + 4 * n]), "<f4")
+        if processor == 86:
+            raw = values.astype(">f4").tobytes()
+        else:  # VAX F: the value x 4 as IEEE, its two 16-bit words swapped
+            raw = (values * np.float32(4)).astype("<f4").view("<u2")
+            raw = raw.reshape(-1, 2)[:, ::-1].tobytes()
+        data[at : at + 4 * n] = raw
+
+    def words(at, n):
+        if processor == 86:
+            data[at : at + 2 * n] = np.frombuffer(bytes(data[at : at + 2 * n]), "<u2") \
+                .astype(">u2").tobytes()
+
+    words(2, 5), floats(12, 1), words(16, 2), floats(20, 1), words(24, 244)
+    data[512 + 3] = processor
+    for offset, _ in s.layout:
+        nchars = abs(struct.unpack_from("b", data, offset)[0])
+        words(offset + 2 + nchars, 1)
+    for group in s.parameters.values():
+        for par in group.values():
+            at = par.offset + 2 + len(par.name) + 2 + 2 + len(par.dims)
+            count = int(np.prod(par.dims, dtype=np.int64))
+            if par.type == 2:
+                words(at, count)
+            elif par.type == 4:
+                floats(at, count)
+    floats(s.data_start, s.frame_count * s.frame_bytes // 4)
+    out = path.with_name(out)
+    out.write_bytes(bytes(data))
+    return out
+
+
+@pytest.mark.parametrize("processor", [85, 86])
+def test_dec_and_big_endian_copies_of_our_file_read_the_same(ours, processor):
+    path, pos = ours
+    rec = _reads_right(_convert(path, f"p{processor}.c3d", processor), pos)
+    assert rec.warnings == () and rec.labels == read_c3d(path).labels
+
+
+def test_a_long_file_we_write_reads_whole(tmp_path):
+    """Over 65,535 frames: header 65535, TRIAL:ACTUAL_END_FIELD and POINT:LONG_FRAMES."""
+    from arms_animation.core.c3d import write_c3d
+
+    frames = 70_000
+    pos = np.zeros((frames, 15, 3))
+    pos[:, 1, 0] = np.arange(frames) / 1000.0  # a ramp: every frame in its place
+    write_c3d(tmp_path / "long.c3d", pos, 100)
+    rec = read_c3d(tmp_path / "long.c3d")
+    assert rec.frames == frames and rec.warnings == ()
+    assert np.allclose(rec.points[:, 1, 0], pos[:, 1, 0], atol=1e-6)

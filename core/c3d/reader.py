@@ -1,8 +1,8 @@
 """Read a C3D recording in-process: numpy over the layout :func:`.format.inspect_c3d` settled.
 
-The data section is memory-mapped, never read whole, and decoded with a
-handful of vectorised numpy operations (no per-frame Python work). What is
-read, warned and refused, and why, is in ``docs/c3d-reading.md``.
+:mod:`.format` settles the layout, :mod:`.data` decodes the frames; here they
+become labels, types, units and metres. What is read, warned and refused, and
+why, is in ``docs/c3d-reading.md``.
 """
 
 from __future__ import annotations
@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ArmsAnimationError
-from .format import DEC, MIPS, C3DStructure, Parameter, decode_floats, inspect_c3d
+from .data import read_data
+from .format import C3DStructure, Parameter, inspect_c3d
 
 TYPES = ("marker", "angle", "force", "moment", "power", "scalar")
 _TYPE_GROUPS = {"angle": ("ANGLES", "ANGLE_UNITS", "deg"), "force": ("FORCES", "FORCE_UNITS", "N"),
@@ -73,14 +74,6 @@ def _strings(s: C3DStructure, group: str, base: str) -> list[str]:
     return out
 
 
-def _numbers(s: C3DStructure, group: str, base: str) -> np.ndarray:
-    parts, p, i = [], s.get(group, base), 2
-    while p is not None and p.type != -1:
-        parts.append(p.numbers())
-        p, i = s.get(group, f"{base}{i}"), i + 1
-    return np.concatenate(parts) if parts else np.zeros(0)
-
-
 def _first_string(s: C3DStructure, group: str, name: str) -> str | None:
     values = _strings(s, group, name)
     return values[0].strip() if values else None
@@ -110,74 +103,6 @@ def _unique(labels: list[str], warnings: list[str]) -> list[str]:
         warnings.append(f"{len(changed)} duplicate point label(s) made unique with a suffix: "
                         f"{', '.join(changed[:4])}{' ...' if len(changed) > 4 else ''}")
     return out
-
-
-def _raw(s: C3DStructure) -> np.ndarray:
-    """(frames, values per frame) of the data section, memory-mapped, in the file's order."""
-    per_frame = 4 * s.point_count + s.analog_values
-    if s.frame_count == 0 or per_frame == 0:
-        return np.zeros((s.frame_count, per_frame), dtype=np.float32)
-    if s.is_float and s.processor == DEC:
-        raw = np.memmap(s.path, dtype=np.uint8, mode="r", offset=s.data_start,
-                        shape=(s.frame_count * per_frame * 4,))
-        return decode_floats(raw, DEC).reshape(s.frame_count, per_frame)
-    order = ">" if s.processor == MIPS else "<"
-    dtype = order + ("f4" if s.is_float else "i2")
-    return np.memmap(s.path, dtype=dtype, mode="r", offset=s.data_start,
-                     shape=(s.frame_count, per_frame))
-
-
-def _validity(word: np.ndarray, is_float: bool) -> np.ndarray:
-    """The fourth word as the signed 16-bit validity/residual word (SPEC section 10)."""
-    if not is_float:
-        return word.astype(np.int16)
-    w = word.astype(np.float64)
-    finite = np.isfinite(w)
-    ints = np.trunc(np.where(finite, np.clip(w, -2.0**62, 2.0**62), -1.0)).astype(np.int64)
-    return (ints & 0xFFFF).astype(np.uint16).view(np.int16)
-
-
-def _points(s: C3DStructure, raw: np.ndarray, zero_is_gap: bool):
-    frames, n = s.frame_count, s.point_count
-    block = raw[:, : 4 * n].reshape(frames, n, 4)
-    xyz = block[:, :, :3].astype(np.float64)
-    word = _validity(block[:, :, 3], s.is_float)
-    invalid = word < 0
-    if not s.is_float:
-        xyz *= abs(s.scale)
-    if zero_is_gap:
-        invalid |= (xyz == 0.0).all(axis=2)
-    residuals = (word & 0xFF).astype(np.float64) * abs(s.scale)
-    residuals[invalid] = np.nan
-    xyz[invalid] = np.nan
-    return xyz, residuals
-
-
-def _analog(s: C3DStructure, raw: np.ndarray, warnings: list[str]):
-    channels = s.analog_channels
-    if channels == 0 or s.frame_count == 0:
-        return np.zeros((s.frame_count * max(s.analog_samples, 1), channels)), channels
-    values = raw[:, 4 * s.point_count :]
-    fmt = _first_string(s, "ANALOG", "FORMAT") or ""
-    if not s.is_float and fmt.upper() == "UNSIGNED":
-        values = values.view(values.dtype.str.replace("i", "u"))
-    data = values.reshape(s.frame_count * s.analog_samples, channels).astype(np.float64)
-
-    def per_channel(name: str, default: float) -> np.ndarray:
-        got = _numbers(s, "ANALOG", name)[:channels].astype(np.float64)
-        return np.concatenate([got, np.full(channels - len(got), default)])
-
-    offset = per_channel("OFFSET", 0.0)
-    if fmt.upper() == "UNSIGNED":
-        offset = offset.astype(np.int64) & 0xFFFF
-    gen = _numbers(s, "ANALOG", "GEN_SCALE")
-    gen_scale = float(gen[0]) if len(gen) else 1.0
-    if gen_scale == 0 or not np.isfinite(gen_scale):
-        warnings.append("ANALOG:GEN_SCALE is 0: 1 used")
-        gen_scale = 1.0
-    data -= offset
-    data *= per_channel("SCALE", 1.0) * gen_scale
-    return data, channels
 
 
 def _point_units(given: str | None, warnings: list[str]) -> str:
@@ -220,14 +145,7 @@ def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording
     """
     s = inspect_c3d(path)
     warnings = list(s.warnings)
-    try:
-        raw = _raw(s)
-        xyz, residuals = _points(s, raw, zero_is_gap)
-        analog, channels = _analog(s, raw, warnings)
-    except (OSError, ValueError) as exc:
-        raise ArmsAnimationError(f"{s.path}: data section cannot be read ({exc})") from None
-    del raw
-    n = s.point_count
+    n, channels = s.point_count, s.analog_channels
 
     labels = _strings(s, "POINT", "LABELS")
     used_labels = [lab.strip() for lab in labels[:n]]
@@ -239,9 +157,11 @@ def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording
     units_p = _first_string(s, "POINT", "UNITS")
     point_units = _point_units(units_p, warnings if n else [])
     types, units = _types_and_units(s, used_labels, point_units)
-    markers = np.array([t == "marker" for t in types], dtype=bool)
-    if markers.any():
-        xyz[:, markers] *= _METRES[point_units]
+    to_metres = np.array([_METRES[point_units] if t == "marker" else 1.0 for t in types])
+    try:
+        xyz, residuals, analog = read_data(s, to_metres, zero_is_gap, warnings)
+    except OSError as exc:
+        raise ArmsAnimationError(f"{s.path}: cannot be read ({exc.strerror or exc})") from None
 
     analog_labels = [lab.strip() for lab in _strings(s, "ANALOG", "LABELS")[:channels]]
     analog_labels = [lab or f"uname*{k + 1}" for k, lab in enumerate(analog_labels)]

@@ -1,0 +1,114 @@
+"""The data section of a C3D file, decoded in bounded chunks of frames.
+
+The file is read a few megabytes at a time straight into the output arrays,
+so the memory a read needs is its result plus one chunk, whatever the file's
+size (a memory map would add every touched page of the file to the process).
+Each chunk is decoded by a handful of vectorised numpy operations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ArmsAnimationError
+from .format import DEC, MIPS, C3DStructure, decode_floats
+
+CHUNK_BYTES = 1 << 22  # 4 MiB: long sequential reads, small next to any result
+
+
+def validity(word: np.ndarray, is_float: bool) -> np.ndarray:
+    """The fourth value of each sample as the signed 16-bit word of SPEC section 10.
+
+    Float files: the value converted to an integer, its low 16 bits read as a
+    signed word (65535.0 is invalid, as BTK reads it); NaN or infinite: invalid.
+    """
+    if not is_float:
+        return word.astype(np.int16)
+    low = np.fmod(np.trunc(word), 65536.0)  # exact in floating point
+    low[~np.isfinite(low)] = -1.0
+    return low.astype(np.int32).astype(np.int16)  # integer casts wrap: the low 16 bits
+
+
+def _chunks(s: C3DStructure):
+    """(first frame index, (frames, values per frame) array) over the data section."""
+    per_frame = 4 * s.point_count + s.analog_values
+    order = ">" if s.processor == MIPS else "<"
+    dtype = np.dtype(order + ("f4" if s.is_float else "i2"))
+    step = max(1, CHUNK_BYTES // max(s.frame_bytes, 1))
+    with open(s.path, "rb") as fh:
+        fh.seek(s.data_start)
+        for start in range(0, s.frame_count, step):
+            n = min(step, s.frame_count - start)
+            buf = fh.read(n * s.frame_bytes)
+            if len(buf) != n * s.frame_bytes:
+                raise ArmsAnimationError(f"{s.path}: the file ended inside frame "
+                                         f"{start + len(buf) // s.frame_bytes + 1} while "
+                                         "being read (was it changed meanwhile?)")
+            if s.is_float and s.processor == DEC:
+                values = decode_floats(np.frombuffer(buf, dtype=np.uint8), DEC)
+            else:
+                values = np.frombuffer(buf, dtype=dtype)
+            yield start, values.reshape(n, per_frame)
+
+
+def _analog_scaling(s: C3DStructure, channels: int, warnings: list[str]):
+    """(offset, scale, unsigned) per channel: ANALOG:OFFSET, SCALE x GEN_SCALE, FORMAT."""
+
+    def numbers(base: str, default: float) -> np.ndarray:
+        parts, p, i = [], s.get("ANALOG", base), 2
+        while p is not None and p.type != -1:
+            parts.append(p.numbers())
+            p, i = s.get("ANALOG", f"{base}{i}"), i + 1
+        got = np.concatenate(parts)[:channels].astype(np.float64) if parts else np.zeros(0)
+        return np.concatenate([got, np.full(channels - len(got), default)])
+
+    fmt = s.get("ANALOG", "FORMAT")
+    unsigned = fmt is not None and fmt.type == -1 and \
+        (fmt.strings() or [""])[0].strip().upper() == "UNSIGNED"
+    offset = numbers("OFFSET", 0.0)
+    if unsigned:
+        offset = (offset.astype(np.int64) & 0xFFFF).astype(np.float64)
+    gen = s.get("ANALOG", "GEN_SCALE")
+    gen_scale = float(gen.numbers()[0]) if gen is not None and gen.type != -1 and gen.data \
+        else 1.0
+    if gen_scale == 0 or not np.isfinite(gen_scale):
+        warnings.append(f"ANALOG:GEN_SCALE is {gen_scale:g}: 1 used")
+        gen_scale = 1.0
+    return offset, numbers("SCALE", 1.0) * gen_scale, unsigned
+
+
+def read_data(s: C3DStructure, factors: np.ndarray, zero_is_gap: bool, warnings: list[str]):
+    """Points (frames, points, 3) times ``factors`` (one per point: the file's units to
+    the result's), NaN where invalid; residuals (frames, points) in the file's units,
+    NaN where invalid; analog (samples, channels), scaled."""
+    frames, n = s.frame_count, s.point_count
+    channels, spf = s.analog_channels, s.analog_samples
+    xyz = np.empty((frames, n, 3))
+    residuals = np.empty((frames, n))
+    analog = np.empty((frames * max(spf, 1), channels))
+    offset, scale, unsigned = _analog_scaling(s, channels, warnings)
+    point_scale = abs(s.scale)
+    factors = (np.asarray(factors, dtype=np.float64) *
+               (1.0 if s.is_float else point_scale))[None, :, None]
+    for start, raw in _chunks(s):
+        stop = start + raw.shape[0]
+        block = raw[:, : 4 * n].reshape(-1, n, 4)
+        out = xyz[start:stop]
+        np.multiply(block[:, :, :3], factors, out=out)
+        word = validity(block[:, :, 3], s.is_float)
+        invalid = word < 0
+        if zero_is_gap:
+            invalid |= (block[:, :, :3] == 0).all(axis=2)
+        res = residuals[start:stop]
+        np.multiply(word & 0xFF, point_scale, out=res)
+        np.copyto(res, np.nan, where=invalid)
+        np.copyto(out, np.nan, where=invalid[:, :, None])
+        if channels:
+            values = raw[:, 4 * n : 4 * n + channels * spf]
+            if unsigned and not s.is_float:
+                values = values.view(values.dtype.str.replace("i", "u"))
+            a = analog[start * spf : stop * spf]
+            a[...] = values.reshape(-1, channels)
+            a -= offset
+            a *= scale
+    return xyz, residuals, analog
