@@ -176,9 +176,46 @@ def test_info_on_our_own_file(tmp_path):
     out = tmp_path / "b.c3d"
     run("generate", "bending", "-o", out)
     result = run("info", out)
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    assert "frames:   125 (1..125) at 25 Hz" in result.stdout
+    assert "markers: coordinate range (mm, valid samples only)" in result.stdout
+    assert any(line.startswith("LWJC ") for line in result.stdout.splitlines())
+
+
+def test_info_json_and_points_filter(tmp_path):
+    import json
+
+    out = tmp_path / "b.c3d"
+    run("generate", "bending", "-o", out)
+    result = run("info", out, "--json", "--points", "l?jc")
     assert result.returncode == 0, result.stderr
-    for word in ("LWJC", "125", "25", "mm"):
-        assert word in result.stdout
+    info = json.loads(result.stdout)
+    assert [p["label"] for p in info["points"]] == ["LHJC", "LKJC", "LAJC", "LSJC", "LEJC",
+                                                    "LWJC"]
+    assert info["frames"] == 125 and info["first_frame"] == 1 and info["rate"] == 25
+    assert info["units"] == "mm" and info["analog"] == {"channels": 0, "rate": 0.0,
+                                                        "labels": [], "units": []}
+    wrist = info["points"][-1]
+    assert wrist["type"] == "marker" and wrist["units"] == "mm" and wrist["valid"] == 125
+    assert all(lo <= hi for lo, hi in zip(wrist["min"], wrist["max"], strict=True))
+    assert info["warnings"] == []
+
+
+def test_info_pattern_matching_nothing_is_one_line(tmp_path):
+    out = tmp_path / "b.c3d"
+    run("generate", "bending", "-o", out)
+    before = snapshot(tmp_path)
+    assert_refused(run("info", out, "--points", "nothing*"), tmp_path, before,
+                   "no point label matches", "--points")
+
+
+@pytest.mark.skipif(not SAMPLES.is_dir(), reason="../shared/samples is not beside this clone")
+def test_info_prints_each_warning_on_stderr():
+    result = run("info", SAMPLES / "quirks" / "TYPE-2.C3D")
+    assert result.returncode == 0
+    lines = result.stderr.strip().splitlines()
+    assert lines and all(line.startswith("warning: ") for line in lines)
+    assert any("undefined group" in line for line in lines)
 
 
 @pytest.mark.skipif(not SAMPLES.is_dir(), reason="../shared/samples is not beside this clone")
@@ -194,3 +231,57 @@ def test_info_on_damaged_files(name):
 def test_info_on_a_missing_file(tmp_path):
     result = run("info", tmp_path / "none.c3d")
     assert result.returncode == 2 and result.stderr.startswith("error: ")
+
+
+@pytest.fixture
+def wide(tmp_path):
+    """A file of 3,000 points: its ``info --json`` (about 1 MB) outgrows any pipe buffer."""
+    import numpy as np
+
+    from arms_animation.core.c3d import write_c3d
+
+    n = 3000
+    path = tmp_path / "wide.c3d"
+    write_c3d(path, np.zeros((3, n, 3)), 25, [f"P{k}" for k in range(n)], [""] * n)
+    return path
+
+
+def _one_line(stderr: str, code: int, returncode: int) -> None:
+    lines = stderr.strip().splitlines()
+    assert returncode == code and len(lines) == 1 and lines[0].startswith("error: "), stderr
+    assert "Traceback" not in stderr
+
+
+def _start_info(path, **kwargs):
+    return subprocess.Popen([sys.executable, "-m", "arms_animation", "info", str(path),
+                             "--json"], stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def test_info_into_a_closed_pipe_is_one_line_exit_1(wide):
+    """``info X | head -1``: head goes away long before the output is written."""
+    import shlex
+
+    command = f"{shlex.quote(sys.executable)} -m arms_animation info {shlex.quote(str(wide))} " \
+        "--json | head -1 >/dev/null; exit ${PIPESTATUS[0]}"
+    result = subprocess.run(["bash", "-c", command], capture_output=True, text=True, timeout=60)
+    _one_line(result.stderr, 1, result.returncode)
+
+
+def test_info_onto_a_full_disk_is_one_line_exit_1(wide):
+    if not Path("/dev/full").exists():
+        pytest.skip("no /dev/full here")
+    with open("/dev/full", "w") as full:
+        proc = _start_info(wide, stdout=full)
+        _, err = proc.communicate(timeout=60)
+    _one_line(err, 1, proc.returncode)
+    assert "could not write" in err
+
+
+def test_info_interrupted_is_one_line_exit_130(wide):
+    import signal
+
+    proc = _start_info(wide, stdout=subprocess.PIPE)
+    proc.stdout.read(10)  # it is writing; the pipe fills and it blocks there
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    _one_line(err, 130, proc.returncode)
