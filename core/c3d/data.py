@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ArmsAnimationError
-from .format import DEC, MIPS, C3DStructure, decode_floats
+from .format import DEC, MIPS, C3DStructure, decode_floats, open_regular
 
 CHUNK_BYTES = 1 << 22  # 4 MiB: long sequential reads, small next to any result
 
@@ -35,7 +35,8 @@ def _chunks(s: C3DStructure):
     order = ">" if s.processor == MIPS else "<"
     dtype = np.dtype(order + ("f4" if s.is_float else "i2"))
     step = max(1, CHUNK_BYTES // max(s.frame_bytes, 1))
-    with open(s.path, "rb") as fh:
+    fh, _ = open_regular(s.path)
+    with fh:
         fh.seek(s.data_start)
         for start in range(0, s.frame_count, step):
             n = min(step, s.frame_count - start)

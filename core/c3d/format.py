@@ -120,7 +120,7 @@ class _Fail(ArmsAnimationError):
     pass
 
 
-def _open_regular(path: str):
+def open_regular(path: str):
     """Open a regular file for reading; a FIFO, device or directory is refused at once."""
     try:
         st = os.stat(path)
@@ -256,7 +256,7 @@ def _float(raw: bytes, processor: int) -> float:
 def inspect_c3d(path: str | os.PathLike) -> C3DStructure:
     """Header and parameters of ``path`` and the data layout they settle; nothing else read."""
     p = str(path)
-    fh, size = _open_regular(p)
+    fh, size = open_regular(p)
     with fh:
         try:
             return _inspect(p, fh, size)
