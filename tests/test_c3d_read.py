@@ -352,3 +352,21 @@ def test_a_long_file_we_write_reads_whole(tmp_path):
     rec = read_c3d(tmp_path / "long.c3d")
     assert rec.frames == frames and rec.warnings == ()
     assert np.allclose(rec.points[:, 1, 0], pos[:, 1, 0], atol=1e-6)
+
+
+@pytest.mark.parametrize("word, valid", [(0.0, True), (256.0, True), (-1.0, False),
+                                         (65535.0, False), (float("nan"), False),
+                                         (2.0**32 - 256, False), (2.0**32 + 512, True)])
+def test_the_fourth_float_is_read_as_a_signed_16_bit_word(ours, word, valid):
+    """SPEC 10: converted to an integer, its low 16 bits signed (65535.0 is invalid)."""
+    from arms_animation.core.c3d.format import inspect_c3d
+
+    path, pos = ours
+    s = inspect_c3d(path)
+    at = s.data_start + 5 * s.frame_bytes + 4 * 16 + 12  # frame 6, point 5, fourth value
+    rec = read_c3d(_patch(path, "word.c3d", (at, "f", word)))
+    assert np.isfinite(rec.points[5, 4]).all() == valid
+    assert np.isfinite(rec.residuals[5, 4]) == valid
+    others = np.ones(rec.points.shape[:2], dtype=bool)
+    others[5, 4] = False
+    assert np.array_equal(np.isnan(rec.points[others]), np.isnan(pos[others]))

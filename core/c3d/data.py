@@ -24,6 +24,8 @@ def validity(word: np.ndarray, is_float: bool) -> np.ndarray:
     """
     if not is_float:
         return word.astype(np.int16)
+    if word.size and -2.0**31 < word.min() and word.max() < 2.0**31:  # NaN fails both
+        return word.astype(np.int32).astype(np.int16)  # the common case: one cast
     low = np.fmod(np.trunc(word), 65536.0)  # exact in floating point
     low[~np.isfinite(low)] = -1.0
     return low.astype(np.int32).astype(np.int16)  # integer casts wrap: the low 16 bits
@@ -102,8 +104,8 @@ def read_data(s: C3DStructure, factors: np.ndarray, zero_is_gap: bool, warnings:
             invalid |= (block[:, :, :3] == 0).all(axis=2)
         res = residuals[start:stop]
         np.multiply(word & 0xFF, point_scale, out=res)
-        np.copyto(res, np.nan, where=invalid)
-        np.copyto(out, np.nan, where=invalid[:, :, None])
+        res[invalid] = np.nan
+        out[invalid] = np.nan
         if channels:
             values = raw[:, 4 * n : 4 * n + channels * spf]
             if unsigned and not s.is_float:

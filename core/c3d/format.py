@@ -211,7 +211,9 @@ class _Walk:
                                     f"{values_end - name_end - offset} bytes before they end")
                 rec_end = values_end + 1 + buf[values_end]
                 if offset and rec_end > name_end + offset:
-                    rec_end = name_end + offset  # its description is cut short: values intact
+                    self.warnings.append(f"the description of parameter {name} runs into the "
+                                         "next record: cut there")
+                    rec_end = name_end + offset
                 self.need(pos, rec_end, f"parameter {name}")
                 self.records.append((gid, name, ptype, dims, bytes(buf[values_at:values_end]),
                                      self.base + pos))
