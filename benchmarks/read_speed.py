@@ -8,6 +8,7 @@ hold on a busy machine; each timing is the best of a few repeats.
 from __future__ import annotations
 
 import os
+import resource
 import struct
 import subprocess
 import sys
@@ -29,30 +30,43 @@ PEAK = "import sys\nfrom arms_animation.core.c3d import read_c3d\nr = read_c3d(s
 BARE = "import numpy\n" + HWM
 
 
-def wall(cmd: list[str]) -> float:
+# As installed (pip compiles the package): this environment may say PYTHONDONTWRITEBYTECODE,
+# which would recompile our modules on every run while numpy's come precompiled.
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
+def run(cmd: list[str]) -> tuple[float, float]:
+    """Wall and CPU (user + system) seconds of one child process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
-    return time.perf_counter() - start
+    subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True,
+                   env=ENV)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
-def info_against_numpy(path: Path, rounds: int = 7) -> None:
+def info_against_numpy(path: Path, rounds: int = 9) -> None:
     numpy_cmd = [sys.executable, "-c", "import numpy"]
     info_cmd = [sys.executable, "-m", "arms_animation", "info", str(path)]
-    wall(info_cmd)  # warm the page cache
+    run(info_cmd)  # warm the page cache and write the bytecode
     bare, info = [], []
     for _ in range(rounds):  # interleaved: both see the same machine
-        bare.append(wall(numpy_cmd))
-        info.append(wall(info_cmd))
-    ratio = min(info) / min(bare)
-    print(f"info {path.name}: {min(info) * 1000:.0f} ms vs import numpy "
-          f"{min(bare) * 1000:.0f} ms = {ratio:.2f}x (target <= 1.3x: {verdict(ratio <= 1.3)})")
+        bare.append(run(numpy_cmd))
+        info.append(run(info_cmd))
+    wall = min(w for w, _ in info) / min(w for w, _ in bare)
+    cpu = min(c for _, c in info) / min(c for _, c in bare)
+    print(f"info {path.name}: {min(w for w, _ in info) * 1000:.0f} ms vs import numpy "
+          f"{min(w for w, _ in bare) * 1000:.0f} ms wall = {wall:.2f}x (target <= 1.3x: "
+          f"{verdict(wall <= 1.3)}); CPU time {cpu:.2f}x")
 
 
 def peak_above_interpreter(path: Path) -> None:
-    bare = min(int(subprocess.run([sys.executable, "-c", BARE], capture_output=True,
-                                  text=True, check=True).stdout) for _ in range(3))
-    peak = min(int(subprocess.run([sys.executable, "-c", PEAK, str(path)], capture_output=True,
-                                  text=True, check=True).stdout) for _ in range(3))
+    def hwm(*cmd: str) -> int:
+        return min(int(subprocess.run([sys.executable, "-c", *cmd], capture_output=True,
+                                      text=True, check=True, env=ENV).stdout) for _ in range(3))
+
+    bare, peak = hwm(BARE), hwm(PEAK, str(path))
     size = path.stat().st_size
     ratio = (peak - bare) / size
     print(f"peak memory reading {path.name} ({size / 1e6:.0f} MB): {peak / 1e6:.0f} MB, "

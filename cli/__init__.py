@@ -45,13 +45,25 @@ def version() -> str:
             return "unknown"
 
 
+class _Version(argparse.Action):
+    """``--version``, reading the manifest only when asked (every command pays for it else)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, **kwargs) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS,
+                         help="show the version and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        print(f"{parser.prog} {version()}")
+        parser.exit(0)
+
+
 def parser() -> argparse.ArgumentParser:
     top = Parser(
         prog="arms-animation",
         description="The 15-joint hierarchical human model of Skublewska-Paszowska and Smolka "
         "(2014): arm animations with quaternions and SLERP, written as C3D files.",
     )
-    top.add_argument("--version", action="version", version=f"%(prog)s {version()}")
+    top.add_argument("--version", action=_Version)
     commands = top.add_subparsers(dest="command", required=True, parser_class=Parser)
     for command in COMMANDS:
         command.add(commands)
