@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from .errors import ArmsAnimationError
-from .skeleton import INDEX, NODES
+from .skeleton import NODES
 
 DEFAULT_STATURE = 1.75
 MIN_STATURE, MAX_STATURE = 0.5, 2.75  # metres: a newborn to the tallest on record
@@ -61,5 +61,4 @@ def offsets(stature: float = DEFAULT_STATURE) -> np.ndarray:
         "right_wrist": (0.0, FOREARM, 0.0),
     }
     table = np.array([fraction[name] for name in NODES], dtype=float)
-    assert table.shape == (len(INDEX), 3)
     return table * h

@@ -17,16 +17,18 @@ from . import quaternion as quat
 from .anthropometry import DEFAULT_STATURE, offsets
 from .skeleton import CHILDREN, INDEX, NODES, PARENT_INDEX
 
-_CHUNK = 4096  # frames per block in the fast path: keeps temporaries in cache
+_CHUNK = 4096  # frames per block in the fast path (the sweep in docs/benchmarks.md)
 
 
-def translate(offset: np.ndarray) -> np.ndarray:
+def translation(offset: np.ndarray) -> np.ndarray:
+    """The 4x4 matrix ``Translate(offset)``."""
     matrix = np.eye(4)
     matrix[:3, 3] = offset
     return matrix
 
 
-def rotate(articulation: np.ndarray) -> np.ndarray:
+def rotation(articulation: np.ndarray) -> np.ndarray:
+    """The 4x4 matrix ``Rotate(articulation)``."""
     matrix = np.eye(4)
     matrix[:3, :3] = quat.to_matrix(articulation)
     return matrix
@@ -37,7 +39,7 @@ class Node:
 
     def __init__(self, name: str, offset: np.ndarray, frames: int) -> None:
         self.name = name
-        self.initial_transformation = translate(offset)
+        self.initial_transformation = translation(offset)
         self.articulation = quat.identity((frames,))
         self.children: list[Node] = []
         self.position = np.zeros((frames, 3))
@@ -45,7 +47,7 @@ class Node:
     def update(self, parent_transform: np.ndarray, frame: int) -> None:
         """Place this node at ``frame`` (0-based), then its children, recursively."""
         new_transform = (
-            parent_transform @ self.initial_transformation @ rotate(self.articulation[frame])
+            parent_transform @ self.initial_transformation @ rotation(self.articulation[frame])
         )
         self.position[frame] = new_transform[:3, 3]
         for child in self.children:
@@ -53,77 +55,96 @@ class Node:
 
 
 class HierarchicalModel:
-    """The 15 nodes built into the paper's tree, rooted at ``back``."""
+    """The 15 nodes built into the paper's tree, rooted at ``back``.
 
-    def __init__(self, stature: float = DEFAULT_STATURE, frames: int = 1) -> None:
-        table = offsets(stature)
+    The offsets are a stature's (SPEC section 3) or a subject's own ``(15, 3)``
+    (SPEC section 11).
+    """
+
+    def __init__(self, stature: float = DEFAULT_STATURE, frames: int = 1,
+                 node_offsets: np.ndarray | None = None) -> None:
+        table = offsets(stature) if node_offsets is None else np.asarray(node_offsets, float)
         self.nodes = {name: Node(name, table[INDEX[name]], frames) for name in NODES}
         for name, node in self.nodes.items():
             node.children = [self.nodes[child] for child in CHILDREN[name]]
         self.back = self.nodes["back"]
         self.frames = frames
 
-    def animate(self, articulations: np.ndarray) -> np.ndarray:
-        """Run ``(frames, 15, 4)`` articulations frame by frame; ``(frames, 15, 3)`` positions."""
+    def animate(self, articulations: np.ndarray, root: np.ndarray | None = None) -> np.ndarray:
+        """Run ``(frames, 15, 4)`` articulations frame by frame; ``(frames, 15, 3)`` positions.
+
+        ``root``: ``back``'s position per frame ``(frames, 3)``; the origin when omitted.
+        """
         for name, node in self.nodes.items():
             node.articulation = articulations[:, INDEX[name]]
         for frame in range(self.frames):
-            self.back.update(np.eye(4), frame)
+            start = np.eye(4) if root is None else translation(root[frame])
+            self.back.update(start, frame)
         return np.stack([self.nodes[name].position for name in NODES], axis=1)
 
 
-def positions(articulations: np.ndarray, node_offsets: np.ndarray) -> np.ndarray:
-    """All frames at once: ``(frames, 15, 4)`` unit articulations to ``(frames, 15, 3)`` metres."""
+def positions(articulations: np.ndarray, node_offsets: np.ndarray,
+              root: np.ndarray | None = None) -> np.ndarray:
+    """All frames at once: ``(frames, 15, 4)`` unit articulations to ``(frames, 15, 3)`` metres.
+
+    ``root`` (``(frames, 3)``, metres) translates the whole tree per frame: a
+    fitted recording's ``back``; without it ``back`` stays at the origin.
+    """
+    return _evaluate(articulations, node_offsets, root, False)[0]
+
+
+def evaluate(articulations: np.ndarray, node_offsets: np.ndarray,
+             root: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Positions ``(frames, 15, 3)`` and each node's global rotation ``(frames, 15, 4)``."""
+    return _evaluate(articulations, node_offsets, root, True)
+
+
+def _evaluate(articulations, node_offsets, root, with_turns: bool):
     articulations = np.asarray(articulations, dtype=float)
+    node_offsets = np.asarray(node_offsets, dtype=float)
     frames = articulations.shape[0]
     out = np.empty((frames, len(NODES), 3))
+    turns = np.empty((frames, len(NODES), 4)) if with_turns else None
     for start in range(0, frames, _CHUNK):
         block = articulations[start : start + _CHUNK]
         # (15, 4, frames): each quaternion component a contiguous row, so every
-        # operation below runs over plain 1-D arrays that fit in cache.
+        # operation below runs over plain 1-D arrays.
         components = np.ascontiguousarray(block.transpose(1, 2, 0))
-        out[start : start + _CHUNK] = _positions_block(components, node_offsets).transpose(2, 0, 1)
-    return out
+        place, turn = _block(components, node_offsets, with_turns)
+        out[start : start + _CHUNK] = place.transpose(2, 0, 1)
+        if with_turns:
+            turns[start : start + _CHUNK] = turn.transpose(2, 0, 1)
+    if root is not None:
+        out += np.asarray(root, dtype=float)[:, None, :]
+    return out, turns
 
 
-def _positions_block(art: np.ndarray, node_offsets: np.ndarray) -> np.ndarray:
-    """The transform rule node by node (parents first), over the frames of one block."""
+def neutral_positions(node_offsets: np.ndarray) -> np.ndarray:
+    """``(15, 3)`` positions of the neutral pose (all articulations identity, root at origin)."""
+    return positions(quat.identity((1, len(NODES))), node_offsets)[0]
+
+
+def _block(art: np.ndarray, node_offsets: np.ndarray, all_turns: bool):
+    """The transform rule node by node (parents first), over the frames of one block.
+
+    Global rotations are composed only where needed: for nodes with children,
+    and for the leaves too when ``all_turns``.
+    """
     place = np.empty((len(NODES), 3, art.shape[2]))
-    rotation: dict[int, tuple[np.ndarray, ...]] = {}  # global rotation of nodes with children
+    turn: dict[int, tuple[np.ndarray, ...]] = {}
     for i, parent in enumerate(PARENT_INDEX):
         if parent < 0:
             place[i] = node_offsets[i][:, None]
-            rotation[i] = tuple(art[i])
+            turn[i] = tuple(art[i])
             continue
-        _rotate_offset(rotation[parent], node_offsets[i], out=place[i])
-        place[i] += place[parent]
-        if _HAS_CHILDREN[i]:
-            rotation[i] = _multiply(rotation[parent], tuple(art[i]))
-    return place
+        offset = tuple(float(c) for c in node_offsets[i])  # Python floats: cheaper products
+        for axis, moved in enumerate(quat.rotate_components(turn[parent], offset)):
+            np.add(moved, place[parent, axis], out=place[i, axis])
+        if all_turns or _HAS_CHILDREN[i]:
+            turn[i] = quat.multiply_components(turn[parent], tuple(art[i]))
+    if not all_turns:
+        return place, None
+    return place, np.array([turn[i] for i in range(len(NODES))])
 
 
 _HAS_CHILDREN = tuple(bool(CHILDREN[name]) for name in NODES)
-
-
-def _multiply(p: tuple[np.ndarray, ...], q: tuple[np.ndarray, ...]) -> tuple[np.ndarray, ...]:
-    """Hamilton product on component arrays (the same formula as ``quaternion.multiply``)."""
-    pw, px, py, pz = p
-    qw, qx, qy, qz = q
-    return (
-        pw * qw - px * qx - py * qy - pz * qz,
-        pw * qx + px * qw + py * qz - pz * qy,
-        pw * qy - px * qz + py * qw + pz * qx,
-        pw * qz + px * qy - py * qx + pz * qw,
-    )
-
-
-def _rotate_offset(q: tuple[np.ndarray, ...], v: np.ndarray, out: np.ndarray) -> None:
-    """``q v q^-1`` for one fixed offset ``v``: ``v + w t + u x t`` with ``t = 2 u x v``."""
-    w, x, y, z = q
-    vx, vy, vz = (float(c) for c in v)
-    tx = 2.0 * (y * vz - z * vy)
-    ty = 2.0 * (z * vx - x * vz)
-    tz = 2.0 * (x * vy - y * vx)
-    out[0] = vx + w * tx + (y * tz - z * ty)
-    out[1] = vy + w * ty + (z * tx - x * tz)
-    out[2] = vz + w * tz + (x * ty - y * tx)

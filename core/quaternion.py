@@ -24,16 +24,22 @@ def identity(shape: tuple[int, ...] = ()) -> np.ndarray:
 def multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
     """Hamilton product ``p q`` (rotate by ``q``, then by ``p``)."""
     p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
-    pw, px, py, pz = np.moveaxis(p, -1, 0)
-    qw, qx, qy, qz = np.moveaxis(q, -1, 0)
-    return np.stack(
-        (
-            pw * qw - px * qx - py * qy - pz * qz,
-            pw * qx + px * qw + py * qz - pz * qy,
-            pw * qy - px * qz + py * qw + pz * qx,
-            pw * qz + px * qy - py * qx + pz * qw,
-        ),
-        axis=-1,
+    return np.stack(multiply_components(np.moveaxis(p, -1, 0), np.moveaxis(q, -1, 0)), axis=-1)
+
+
+def multiply_components(p, q) -> tuple:
+    """The Hamilton product on component arrays ``(w, x, y, z)``: the one place it is written.
+
+    The fast evaluator keeps each component a contiguous array; this form lets it
+    skip the stacking that ``multiply`` does around it.
+    """
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return (
+        pw * qw - px * qx - py * qy - pz * qz,
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
     )
 
 
@@ -81,9 +87,16 @@ def to_axis_angle(q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
 def rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
     """``q [0, v] q^-1`` for unit ``q`` (eq. 2, 6), without building quaternion ``v``."""
     q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-    w, u = q[..., :1], q[..., 1:]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    return np.stack(rotate_components(np.moveaxis(q, -1, 0), np.moveaxis(v, -1, 0)), axis=-1)
+
+
+def rotate_components(q, v) -> tuple:
+    """``q v q^-1`` on component arrays: ``v + w t + u x t`` with ``t = 2 u x v``."""
+    w, x, y, z = q
+    vx, vy, vz = v
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return (vx + w * tx + (y * tz - z * ty), vy + w * ty + (z * tx - x * tz),
+            vz + w * tz + (x * ty - y * tx))
 
 
 def to_matrix(q: ArrayLike) -> np.ndarray:

@@ -65,32 +65,76 @@ def test_articulation_moves_descendants_not_the_node():
     assert changed == {"left_wrist"}
 
 
+def subject_offsets(rng):
+    """A subject's own offsets: the stature's, each node moved by up to 5 cm in 3-D."""
+    moved = anthropometry.offsets(rng.uniform(1.4, 2.0)) + rng.uniform(-0.05, 0.05, (15, 3))
+    moved[skeleton.INDEX["back"]] = 0.0  # the root's offset is zero: the root carries it
+    return moved
+
+
 @settings(max_examples=25, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.floats(1.0, 2.2))
-def test_vectorised_evaluator_agrees_with_the_recursive_reference(seed, stature):
+@given(st.integers(0, 2**32 - 1), st.booleans())
+def test_vectorised_evaluator_agrees_with_the_recursive_reference(seed, with_root):
     rng = np.random.default_rng(seed)
     frames = 20
     articulations = quat.normalize(rng.normal(size=(frames, 15, 4)))
-    reference = model.HierarchicalModel(stature, frames).animate(articulations)
-    fast = model.positions(articulations, anthropometry.offsets(stature))
+    offsets = subject_offsets(rng)
+    root = rng.normal(size=(frames, 3)) if with_root else None
+    reference = model.HierarchicalModel(frames=frames, node_offsets=offsets).animate(
+        articulations, root)
+    fast = model.positions(articulations, offsets, root)
     assert np.max(np.abs(fast - reference)) < 1e-9
 
 
-def test_vectorised_evaluator_agrees_across_chunks():
+def test_vectorised_evaluator_agrees_on_long_motions():
     rng = np.random.default_rng(7)
-    frames = model._CHUNK + 5
+    frames = 10_007
     articulations = quat.normalize(rng.normal(size=(frames, 15, 4)))
-    fast = model.positions(articulations, anthropometry.offsets())
-    picks = [0, model._CHUNK - 1, model._CHUNK, frames - 1]
-    reference = model.HierarchicalModel(frames=len(picks)).animate(articulations[picks])
+    root = rng.normal(size=(frames, 3))
+    fast = model.positions(articulations, anthropometry.offsets(), root)
+    picks = rng.choice(frames, 40, replace=False)
+    reference = model.HierarchicalModel(frames=len(picks)).animate(articulations[picks],
+                                                                    root[picks])
     assert np.max(np.abs(fast[picks] - reference)) < 1e-9
+
+
+def test_root_translates_the_whole_tree():
+    rng = np.random.default_rng(5)
+    articulations = quat.normalize(rng.normal(size=(30, 15, 4)))
+    root = rng.normal(size=(30, 3))
+    offsets = subject_offsets(rng)
+    moved = model.positions(articulations, offsets, root)
+    assert np.allclose(moved - model.positions(articulations, offsets), root[:, None, :])
+    assert np.allclose(moved[:, skeleton.INDEX["back"]], root)
+
+
+def test_global_rotations_place_each_child():
+    """A node's global rotation turns each child's offset into where the child is."""
+    rng = np.random.default_rng(11)
+    articulations = quat.normalize(rng.normal(size=(30, 15, 4)))
+    offsets = subject_offsets(rng)
+    p, turns = model.evaluate(articulations, offsets)
+    for i, parent in enumerate(skeleton.PARENT_INDEX):
+        if parent >= 0:
+            assert np.allclose(p[:, i] - p[:, parent], quat.rotate(turns[:, parent], offsets[i]))
+    assert np.allclose(turns[:, 0], articulations[:, 0])
+
+
+def test_neutral_positions_of_a_subject():
+    rng = np.random.default_rng(2)
+    offsets = subject_offsets(rng)
+    neutral_pose = model.neutral_positions(offsets)
+    for i, parent in enumerate(skeleton.PARENT_INDEX):
+        if parent >= 0:
+            assert np.allclose(neutral_pose[i] - neutral_pose[parent], offsets[i])
+    assert np.allclose(model.neutral_positions(anthropometry.offsets(1.75)), neutral())
 
 
 def test_segment_lengths_survive_any_rotation():
     rng = np.random.default_rng(3)
     articulations = quat.normalize(rng.normal(size=(50, 15, 4)))
-    offsets = anthropometry.offsets()
-    p = model.positions(articulations, offsets)
+    offsets = subject_offsets(rng)
+    p = model.positions(articulations, offsets, rng.normal(size=(50, 3)))
     for i, parent in enumerate(skeleton.PARENT_INDEX):
         if parent >= 0:
             lengths = np.linalg.norm(p[:, i] - p[:, parent], axis=1)

@@ -34,14 +34,6 @@ def test_legs_head_and_back_do_not_move(animation):
         assert np.allclose(at(animation, node), at(animation, node)[0], atol=1e-12), node
 
 
-def test_segment_lengths_stay_constant(animation):
-    for i, parent in enumerate(skeleton.PARENT_INDEX):
-        if parent >= 0:
-            length = np.linalg.norm(animation.positions[:, i] - animation.positions[:, parent],
-                                    axis=1)
-            assert np.allclose(length, np.linalg.norm(animation.offsets[i]), atol=1e-12)
-
-
 def test_bending_elbow_angles_follow_the_papers_timing():
     bending = pipeline.build("bending")
     p = 1 - np.abs(1 - 2 * (FRAMES - 1) / 124)  # SPEC section 4

@@ -147,3 +147,14 @@ def test_long_slerp_in_blocks_equals_one_pass():
     one_start = quat.slerp(q0[0], q1, t)  # broadcasting one start over every row
     assert np.allclose(one_start, quat._slerp(np.broadcast_to(q0[0], q1.shape), q1, t))
     assert quat.slerp(q0[0], q1[0], 0.5).shape == (4,)
+
+
+@given(units, units, vectors)
+def test_component_form_is_the_matrix_algebra(p, q, v):
+    """The component form the fast evaluator uses, held against rotation matrices."""
+    product = np.array(quat.multiply_components(tuple(p), tuple(q)))
+    assert np.allclose(quat.to_matrix(product), quat.to_matrix(p) @ quat.to_matrix(q), atol=1e-9)
+    assert np.allclose(quat.rotate_components(tuple(q), tuple(v)), quat.to_matrix(q) @ v,
+                       atol=1e-9)
+    assert np.allclose(quat.multiply(p, q), product) and np.allclose(
+        quat.rotate(q, v), quat.to_matrix(q) @ v, atol=1e-9)
