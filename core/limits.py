@@ -22,39 +22,42 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import angles
 from . import quaternion as quat
-from .skeleton import side
 
-X, Y, Z = np.eye(3)
 _TOLERANCE = 1e-6  # degrees: round-off on a key exactly at a limit is not a violation
 
 
 @dataclass(frozen=True)
 class JointRange:
-    """A joint's range; a ball joint's maximum elevation depends on the plane it rises in."""
+    """A joint's range; a ball joint's maximum elevation depends on the plane it rises in.
 
-    rest: tuple[float, float, float]  # segment direction in the neutral pose (parent axes)
-    front: tuple[float, float, float]  # where flexion moves the segment, anatomical position
-    twist: tuple[float, float]  # medial rotation / pronation positive
+    Where the segment points and which way is front come from ``angles.axes``.
+    """
+
+    twist: tuple[float, float]  # lateral rotation / supination (-), medial / pronation (+)
     hinge: tuple[float, float] | None = None  # flexion range of a hinge joint
     deviation: float = 0.0  # a hinge's sideways play
     # A ball joint's limits by plane: abduction, flexion, adduction, extension.
     planes: tuple[float, float, float, float] | None = None
-    anatomical: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)  # neutral -> anatomical
 
 
-_ARM_DOWN = tuple(quat.from_axis_angle(X, np.radians(-90.0)))
+# A hinge bends in one plane, but measured and fitted elbows and knees leave it a little (the
+# elbow's carrying angle, about 10 to 15 degrees of valgus; the knee's play when flexed, Kapandji
+# vols. 1 and 2): 10 degrees is our tolerance for that, not a tabulated range.
+_HINGE_PLAY = 10.0
 
 RANGES: dict[str, JointRange] = {
-    "neck": JointRange((0, 0, 1), (0, 1, 0), (-45, 45), planes=(35, 80, 35, 25)),
-    "head": JointRange((0, 0, 1), (0, 1, 0), (-60, 60), planes=(45, 45, 45, 45)),
-    "shoulder": JointRange((0, 1, 0), (0, 1, 0), (-80, 100), planes=(180, 180, 30, 50),
-                           anatomical=_ARM_DOWN),
-    "elbow": JointRange((0, 1, 0), (0, 0, 1), (-90, 85), hinge=(0, 145), deviation=10),
-    "wrist": JointRange((0, 1, 0), (0, 0, 1), (-10, 10), planes=(15, 85, 45, 85)),
-    "hip": JointRange((0, 0, -1), (0, 1, 0), (-60, 40), planes=(45, 120, 30, 20)),
-    "knee": JointRange((0, 0, -1), (0, -1, 0), (-40, 30), hinge=(0, 140), deviation=10),
-    "ankle": JointRange((0, 0, -1), (0, 1, 0), (-20, 20), planes=(20, 30, 20, 50)),
+    "neck": JointRange((-45, 45), planes=(35, 80, 35, 25)),
+    "head": JointRange((-60, 60), planes=(45, 45, 45, 45)),
+    "shoulder": JointRange((-80, 100), planes=(180, 180, 30, 50)),
+    "elbow": JointRange((-90, 85), hinge=(0, 145), deviation=_HINGE_PLAY),
+    # The wrist itself does not turn about the forearm (pronation and supination are the
+    # forearm's, given at the elbow); +-10 admits the carpus' small passive play: our choice.
+    "wrist": JointRange((-10, 10), planes=(15, 85, 45, 85)),
+    "hip": JointRange((-60, 40), planes=(45, 120, 30, 20)),
+    "knee": JointRange((-40, 30), hinge=(0, 140), deviation=_HINGE_PLAY),
+    "ankle": JointRange((-20, 20), planes=(20, 30, 20, 50)),
 }
 
 NAMES = {
@@ -77,37 +80,12 @@ def joint_range(node: str) -> JointRange | None:
     return RANGES.get(node.removeprefix("left_").removeprefix("right_"))
 
 
-@dataclass(frozen=True)
-class _Frame:
-    """A joint's anatomical axes in its parent's frame."""
-
-    reference: np.ndarray
-    axis: np.ndarray  # the segment in the anatomical position
-    front: np.ndarray
-    lateral: np.ndarray
-    sign: int
-
-
-def _frame(node: str, spec: JointRange) -> _Frame:
-    reference = np.array(spec.anatomical)
-    sign = side(node) or 1
-    return _Frame(reference, quat.rotate(reference, np.array(spec.rest, dtype=float)),
-                  np.array(spec.front, dtype=float), sign * X, sign)
-
-
-def _decompose(q: np.ndarray, frame: _Frame):
-    """Segment direction ``d`` and twist angle (degrees, medial positive) of ``(..., 4)``."""
-    change = quat.multiply(q, quat.conjugate(frame.reference))  # anatomical -> current
-    direction = quat.rotate(change, frame.axis)
-    along = change[..., 1:] @ frame.axis
-    twist = np.degrees(2.0 * np.arctan2(along, change[..., 0]))
-    twist = (twist + 180.0) % 360.0 - 180.0
-    # a segment turned exactly against its axis has no defined twist: read it as none
-    twist = np.where(np.hypot(along, change[..., 0]) < 1e-9, 0.0, twist)
-    return direction, -twist * frame.sign
-
-
-_OVERHEAD = 15.0  # degrees: near a reachable pole (arm straight up) every plane is allowed
+# Near a reachable pole (arm straight up) every plane is allowed. Within 15 degrees of the
+# vertical the plane of elevation says little (at 165 degrees the hand of a 1.75 m person is
+# 15 cm from the vertical through the shoulder: 5 cm sideways turn the plane by 20), while the
+# table's planes there disagree by 150 degrees (adduction 30, abduction 180). 15 degrees is our
+# choice, not a tabulated value.
+_OVERHEAD = 15.0
 
 
 def _plane_limit(plane: np.ndarray, elevation: np.ndarray, spec: JointRange) -> np.ndarray:
@@ -131,13 +109,11 @@ def violations(node: str, q: np.ndarray) -> dict[int, str]:
     q = np.atleast_2d(q)
     if spec is None:
         return {}
-    frame = _frame(node, spec)
     names = NAMES[node.removeprefix("left_").removeprefix("right_")]
-    direction, twist = _decompose(q, frame)
+    direction, twist = angles.swing_twist(node, q)
     found: list[tuple[np.ndarray, object]] = []  # (mask, message for index i)
     if spec.hinge is not None:
-        flexion = np.degrees(np.arctan2(direction @ frame.front, direction @ frame.axis))
-        deviation = np.degrees(np.arcsin(np.clip(direction @ frame.lateral, -1, 1)))
+        flexion, deviation = angles.hinge_bend(node, direction)
         low, high = spec.hinge
         found += [
             (flexion > high + _TOLERANCE,
@@ -150,7 +126,8 @@ def violations(node: str, q: np.ndarray) -> dict[int, str]:
                        f"{spec.deviation:g} (a hinge bends in one plane)"),
         ]
     else:
-        elevation, plane, limit = _elevation(direction, frame, spec)
+        elevation, plane = angles.elevation_plane(node, direction)
+        limit = _plane_limit(plane, elevation, spec)
         labels = np.array(names[:4])[np.round((plane % 360) / 90).astype(int) % 4]
         labels = np.where(np.abs(plane) > 135, names[2], labels)
         found.append((elevation > limit + _TOLERANCE,
@@ -166,20 +143,14 @@ def violations(node: str, q: np.ndarray) -> dict[int, str]:
     return {int(i): "; ".join(say(i) for mask, say in found if mask[i]) for i in bad}
 
 
-def _elevation(direction: np.ndarray, frame: _Frame, spec: JointRange):
-    elevation = np.degrees(np.arccos(np.clip(direction @ frame.axis, -1.0, 1.0)))
-    plane = np.degrees(np.arctan2(direction @ frame.front, direction @ frame.lateral))
-    return elevation, plane, _plane_limit(plane, elevation, spec)
-
-
 def clamp(node: str, q: np.ndarray) -> np.ndarray:
     """The nearest in-range articulation (same plane, limited angles) for each of ``(n, 4)``."""
     spec = joint_range(node)
     q = np.atleast_2d(np.asarray(q, dtype=float))
     if spec is None:
         return q
-    frame = _frame(node, spec)
-    direction, twist = _decompose(q, frame)
+    frame = angles.axes(node)
+    direction, twist = angles.swing_twist(node, q)
     turn = quat.from_axis_angle(frame.axis, np.radians(-twist * frame.sign))
     if spec.hinge is not None:
         flexion = np.arctan2(direction @ frame.front, direction @ frame.axis)
@@ -189,7 +160,7 @@ def clamp(node: str, q: np.ndarray) -> np.ndarray:
         target = np.cos(deviation)[:, None] * (
             np.cos(flexion)[:, None] * frame.axis + np.sin(flexion)[:, None] * frame.front
         ) + np.sin(deviation)[:, None] * frame.lateral
-        swing = _arc(frame.axis, target)
+        swing = quat.arc(frame.axis, target)
     else:
         swing = _limit_swing(quat.multiply(quat.multiply(q, quat.conjugate(frame.reference)),
                                            quat.conjugate(turn)), frame, spec)
@@ -200,7 +171,7 @@ def clamp(node: str, q: np.ndarray) -> np.ndarray:
     return np.where(outside[:, None], limited, q)
 
 
-def _limit_swing(swing: np.ndarray, frame: _Frame, spec: JointRange) -> np.ndarray:
+def _limit_swing(swing: np.ndarray, frame: angles.Axes, spec: JointRange) -> np.ndarray:
     """Cut a swing (a rotation about an axis across the segment) to the plane's elevation limit.
 
     The plane comes from the swing's own axis, which stays defined even when the
@@ -217,14 +188,3 @@ def _limit_swing(swing: np.ndarray, frame: _Frame, spec: JointRange) -> np.ndarr
     limit = _plane_limit(plane, elevation, spec)
     return quat.from_axis_angle(pivot, np.radians(np.minimum(elevation, limit)))
 
-
-def _arc(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The shortest rotation taking unit ``a`` to each unit ``b``."""
-    half = a + b
-    length = np.linalg.norm(half, axis=-1, keepdims=True)
-    opposite = length[..., 0] < 1e-9
-    half = np.where(opposite[..., None], 0.0, half / np.maximum(length, 1e-300))
-    q = np.concatenate(((half @ a)[..., None], np.cross(a, half)), axis=-1)
-    pivot = np.cross(a, X if abs(a[0]) < 0.9 else Y)
-    flip = np.concatenate(([0.0], pivot / np.linalg.norm(pivot)))
-    return np.where(opposite[..., None], flip, q)

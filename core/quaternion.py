@@ -174,3 +174,20 @@ def same_hemisphere(q: ArrayLike, axis: int = 0) -> np.ndarray:
     signs = np.concatenate((np.ones((1,) + flips.shape[1:]), np.where(flips, -1.0, 1.0)))
     signs = np.cumprod(signs, axis=0)
     return np.moveaxis(q * signs[..., None], 0, axis)
+
+
+def arc(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+    """The shortest rotation taking one unit vector ``a`` to each unit ``b`` (..., 3).
+
+    Opposite vectors have no unique shortest arc: the half turn about an axis
+    across ``a`` (across X where ``a`` is not close to X, else across Y) stands in.
+    """
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    half = a + b
+    length = np.linalg.norm(half, axis=-1, keepdims=True)
+    opposite = length[..., 0] < 1e-9
+    half = np.where(opposite[..., None], 0.0, half / np.maximum(length, 1e-300))
+    q = np.concatenate((np.sum(half * a, axis=-1)[..., None], np.cross(a, half)), axis=-1)
+    pivot = np.cross(a, (1.0, 0.0, 0.0) if abs(a[0]) < 0.9 else (0.0, 1.0, 0.0))
+    flip = np.concatenate(([0.0], pivot / np.linalg.norm(pivot)))
+    return np.where(opposite[..., None], flip, q)

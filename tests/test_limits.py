@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from arms_animation.core import limits
+from arms_animation.core import angles, limits
 from arms_animation.core import quaternion as quat
 
 X, Y, Z = np.eye(3)
@@ -52,9 +52,9 @@ def test_unnatural_poses_are_refused_with_the_reason(node, q, words):
 
 def test_lifting_ends_with_ninety_degrees_of_medial_rotation_on_both_sides():
     for node, q in (("right_shoulder", aa(Y, -90)), ("left_shoulder", aa(Y, 90))):
-        frame = limits._frame(node, limits.joint_range(node))
-        _, twist = limits._decompose(q, frame)
+        _, twist = angles.swing_twist(node, q)
         assert np.isclose(twist, 90)
+        assert limits.violations(node, quat.multiply(q, aa(Y, 15 * np.sign(q[2])))) != {}
 
 
 @settings(max_examples=200, deadline=None)
