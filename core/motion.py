@@ -1,7 +1,10 @@
 """Motions as data: the TOML format of SPEC section 6, and its evaluation.
 
 A motion file names key frames per joint; between keys the articulation is
-the SLERP of the two keys. The paper's two animations ship as motion files
+the SLERP of the two keys. A key gives its pose as clinical angles
+(``flexion``, ``abduction``, ``rotation``; a shoulder also ``plane``,
+``elevation``, ``rotation``: SPEC section 12), as an axis and an angle, or
+as a quaternion. The paper's two animations ship as motion files
 (``motions/``) and load through this same code as a user's own file.
 """
 
@@ -14,17 +17,19 @@ from pathlib import Path
 
 import numpy as np
 
-from . import limits
+from . import angles, limits
 from . import quaternion as quat
 from .anthropometry import check_stature
 from .errors import ArmsAnimationError
-from .skeleton import INDEX, NODES
+from .skeleton import CHILDREN, INDEX, NODES
 
 BUILTIN_DIR = Path(__file__).with_name("motions")
 BUILTIN = ("bending", "lifting")
 _TOP_KEYS = {"name", "fps", "frames", "stature", "joints", "description"}
 _JOINT_KEYS = {"keys", "ease"}
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+_ROTATION_FIELDS = ("axis", "angle", "quaternion")
+_ANATOMICAL_FIELDS = angles.CARDAN + angles.GLOBE[:2]
 MAX_FRAMES = 1_000_000  # 5.5 hours at 50 Hz, under 1 GB in memory; guards against a typo
 
 
@@ -45,23 +50,47 @@ class Motion:
     tracks: dict[str, Track] = field(default_factory=dict)
     stature: float | None = None
     source: str = "<motion>"
+    warnings: tuple[str, ...] = ()  # what the file does that is legal but likely a mistake
 
 
 def builtin_path(name: str) -> Path:
     return BUILTIN_DIR / f"{name}.toml"
 
 
-def load(source: str | Path) -> Motion:
-    """A built-in name (``bending``, ``lifting``) or the path of a motion file."""
-    path = builtin_path(str(source)) if str(source) in BUILTIN else Path(source)
+def resolve(name_or_path: str | Path) -> Path:
+    """The one motion-name resolver: a built-in name in any case (``Bending``), else a path.
+
+    A built-in name wins over a file of that name in the working folder.
+    """
+    text = str(name_or_path)
+    if text.strip().lower() in BUILTIN:
+        return builtin_path(text.strip().lower())
+    path = Path(text)
+    if not path.exists():
+        raise ArmsAnimationError(
+            f"{text}: no such motion file, nor a built-in motion (built-in: {', '.join(BUILTIN)})"
+        )
+    return path
+
+
+def load(name_or_path: str | Path) -> Motion:
+    """A built-in name (``bending``, ``lifting``, any case) or the path of a motion file."""
+    path = resolve(name_or_path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ArmsAnimationError(f"{path}: no such motion file") from None
+        data = path.read_bytes()
     except IsADirectoryError:
         raise ArmsAnimationError(f"{path}: is a directory, not a motion file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ArmsAnimationError(f"{path}: cannot be read ({error})") from None
+    except OSError as error:
+        raise ArmsAnimationError(f"{path}: cannot be read ({error.strerror or error})") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        text = None
+    if path.suffix.lower() == ".c3d" or (text is None and data[1:2] == b"\x50"):
+        raise ArmsAnimationError(f"{path}: is a C3D recording, not a motion file (a recording is "
+                                 "fitted to the model, with fit, not loaded as a motion)")
+    if text is None:
+        raise ArmsAnimationError(f"{path}: is not a text file (a motion file is TOML, UTF-8)")
     return parse(text, str(path))
 
 
@@ -88,9 +117,14 @@ def parse(text: str, where: str = "<motion>") -> Motion:
     joints = data.get("joints", {})
     if not isinstance(joints, dict):
         raise ArmsAnimationError(f"{where}: joints must be a table of [joints.NAME] sections")
-    tracks = {joint: _track(joint, spec, frames, f"{where}: joints.{joint}")
-              for joint, spec in joints.items()}
-    return Motion(name, fps, frames, tracks, stature, where)
+    tracks, warnings = {}, []
+    for joint, spec in joints.items():
+        tracks[joint] = _track(joint, spec, frames, f"{where}: joints.{joint}", warnings)
+    leaves = [joint for joint in tracks if not CHILDREN[joint]]
+    if leaves:
+        warnings.append(f"{where}: joints.{', joints.'.join(leaves)}: a leaf of the tree (no "
+                        "child joint), so its keys move no C3D point; they turn its Blender bone")
+    return Motion(name, fps, frames, tracks, stature, where, tuple(warnings))
 
 
 def _require(data: dict, key: str, where: str):
@@ -99,22 +133,22 @@ def _require(data: dict, key: str, where: str):
     return data[key]
 
 
-def check_fps(value: object, where: str = "fps") -> float:
+def check_fps(value: object, where: str = "fps", option: str | None = None) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) \
             or value <= 0:
-        raise ArmsAnimationError(f"{where}: {value!r} must be a finite number > 0")
+        raise ArmsAnimationError(f"{where}: {value!r} must be a finite number > 0", option=option)
     return float(value)
 
 
-def check_frames(value: object, where: str = "frames") -> int:
+def check_frames(value: object, where: str = "frames", option: str | None = None) -> int:
     if isinstance(value, bool) or not isinstance(value, int) or not 2 <= value <= MAX_FRAMES:
         raise ArmsAnimationError(
-            f"{where}: {value!r} must be a whole number from 2 to {MAX_FRAMES}"
+            f"{where}: {value!r} must be a whole number from 2 to {MAX_FRAMES}", option=option
         )
     return value
 
 
-def _track(joint: str, spec, frames: int, where: str) -> Track:
+def _track(joint: str, spec, frames: int, where: str, warnings: list[str]) -> Track:
     if joint not in INDEX:
         raise ArmsAnimationError(f"{where}: unknown joint {joint!r} (known: {', '.join(NODES)})")
     if not isinstance(spec, dict):
@@ -128,10 +162,11 @@ def _track(joint: str, spec, frames: int, where: str) -> Track:
     keys = spec.get("keys")
     if not isinstance(keys, list) or not keys:
         raise ArmsAnimationError(f"{where}: keys must be a non-empty list of key tables")
-    key_frames, rotations = [], []
+    key_frames, rotations, degrees = [], [], []
     for number, key in enumerate(keys, start=1):
         at = f"{where} key {number}"
-        frame, rotation = _key(key, frames, at)
+        frame, rotation, given = _key(joint, key, frames, at)
+        degrees += given
         if key_frames and frame <= key_frames[-1]:
             raise ArmsAnimationError(
                 f"{at}: frame {frame} is not after the previous key's frame {key_frames[-1]} "
@@ -139,29 +174,44 @@ def _track(joint: str, spec, frames: int, where: str) -> Track:
             )
         key_frames.append(frame)
         rotations.append(rotation)
+    if degrees and all(abs(d) <= 2 * math.pi for d in degrees) and \
+            any(d != round(d) for d in degrees):
+        warnings.append(f"{where}: every angle lies within +-2 pi and some are fractions "
+                        f"({', '.join(f'{d:g}' for d in degrees[:4])}): they look like radians, "
+                        "but angles are in degrees")
     return Track(np.array(key_frames, dtype=float), np.array(rotations), ease)
 
 
-def _key(key, frames: int, at: str) -> tuple[int, np.ndarray]:
+def _key(joint: str, key, frames: int, at: str) -> tuple[int, np.ndarray, list[float]]:
+    """A key's frame, its rotation, and the angles it gave in degrees."""
+    anatomical = angles.components(joint)
+    clinical = ", ".join(anatomical)
+    expected = f"frame with {clinical}; or axis and angle; or quaternion"
     if not isinstance(key, dict):
-        raise ArmsAnimationError(f"{at}: must be a table with frame and axis/angle or quaternion")
-    unknown = sorted(set(key) - {"frame", "axis", "angle", "quaternion"})
+        raise ArmsAnimationError(f"{at}: must be a table: {expected}")
+    unknown = sorted(set(key) - {"frame", *_ROTATION_FIELDS, *_ANATOMICAL_FIELDS})
     if unknown:
-        raise ArmsAnimationError(
-            f"{at}: unknown field {unknown[0]!r} (expected frame, axis, angle or quaternion)"
-        )
-    frame = key.get("frame")
+        raise ArmsAnimationError(f"{at}: unknown field {unknown[0]!r} (expected {expected})")
+    if "frame" not in key:
+        raise ArmsAnimationError(f"{at}: the field 'frame' is missing (every key needs one)")
+    frame = key["frame"]
     if isinstance(frame, bool) or not isinstance(frame, int):
         raise ArmsAnimationError(f"{at}: frame must be a whole number, got {frame!r}")
     if not 1 <= frame <= frames:
         raise ArmsAnimationError(f"{at}: frame {frame} is outside 1..{frames}")
+    named = [name for name in _ANATOMICAL_FIELDS if name in key]
+    if named or set(key) == {"frame"}:  # a bare frame: every clinical angle 0
+        if any(name in key for name in _ROTATION_FIELDS):
+            raise ArmsAnimationError(f"{at}: give clinical angles ({', '.join(named)}) or axis "
+                                     "and angle or quaternion, not both")
+        return (frame, *_anatomical(joint, key, named, anatomical, at))
     if "quaternion" in key:
         if "axis" in key or "angle" in key:
             raise ArmsAnimationError(f"{at}: give either quaternion or axis and angle, not both")
         q = _vector(key["quaternion"], 4, "quaternion", at)
-        return frame, quat.normalize(q)
+        return frame, quat.normalize(q), []
     if "axis" not in key or "angle" not in key:
-        raise ArmsAnimationError(f"{at}: needs axis and angle (or quaternion)")
+        raise ArmsAnimationError(f"{at}: needs axis and angle (or quaternion, or {clinical})")
     axis = key["axis"]
     if isinstance(axis, str):
         letter = axis.strip().upper()
@@ -172,10 +222,38 @@ def _key(key, frames: int, at: str) -> tuple[int, np.ndarray]:
         axis = sign * np.array(_AXES[letter])
     else:
         axis = _vector(axis, 3, "axis", at)
-    angle = key["angle"]
-    if isinstance(angle, bool) or not isinstance(angle, int | float) or not math.isfinite(angle):
-        raise ArmsAnimationError(f"{at}: angle {angle!r} must be a finite number of degrees")
-    return frame, quat.from_axis_angle(axis, math.radians(angle))
+    angle = _degrees(key["angle"], "angle", at)
+    return frame, quat.from_axis_angle(axis, math.radians(angle)), [angle]
+
+
+def _anatomical(joint: str, key: dict, named: list[str], allowed: tuple[str, ...],
+                at: str) -> tuple[np.ndarray, list[float]]:
+    """A key of clinical angles (missing components 0) or a shoulder's globe angles."""
+    for name in named:
+        if name not in allowed:
+            if angles.anatomy(joint).hinge:
+                why = "a hinge: flexion only"
+            elif name in angles.GLOBE:
+                why = "plane and elevation are the shoulders' globe angles"
+            else:
+                why = f"its angles are {', '.join(allowed)}"
+            raise ArmsAnimationError(f"{at}: {joint} has no {name} ({why})")
+    values = {name: _degrees(key[name], name, at) for name in named}
+    if "plane" in values or "elevation" in values:
+        mixed = [name for name in ("flexion", "abduction") if name in values]
+        if mixed:
+            raise ArmsAnimationError(f"{at}: {mixed[0]} is a Cardan angle and plane/elevation "
+                                     "are globe angles: give one set")
+        triple = [values.get(name, 0.0) for name in angles.GLOBE]
+        return angles.from_globe(joint, triple), list(values.values())
+    triple = [values.get(name, 0.0) for name in angles.CARDAN]
+    return angles.articulation(joint, triple), list(values.values())
+
+
+def _degrees(value, what: str, at: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ArmsAnimationError(f"{at}: {what} {value!r} must be a finite number of degrees")
+    return float(value)
 
 
 def _vector(value, size: int, what: str, at: str) -> np.ndarray:
@@ -197,18 +275,19 @@ def retime(motion: Motion, fps: float | None = None, frames: int | None = None) 
     With only ``fps`` the duration is kept; with ``frames`` the keys stretch
     over the new frame range.
     """
-    new_fps = motion.fps if fps is None else check_fps(fps, "--fps")
+    new_fps = motion.fps if fps is None else check_fps(fps, "fps", option="fps")
     if frames is not None:
-        new_frames = check_frames(frames, "--frames")
+        new_frames = check_frames(frames, "frames", option="frames")
     else:
         new_frames = check_frames(round((motion.frames - 1) * new_fps / motion.fps) + 1,
-                                  f"--fps {new_fps:g}: the frame count it gives")
+                                  f"fps {new_fps:g}: the frame count it gives", option="fps")
     scale = (new_frames - 1) / (motion.frames - 1)
     tracks = {
         joint: Track(1.0 + (track.frames - 1.0) * scale, track.rotations, track.ease)
         for joint, track in motion.tracks.items()
     }
-    return Motion(motion.name, new_fps, new_frames, tracks, motion.stature, motion.source)
+    return Motion(motion.name, new_fps, new_frames, tracks, motion.stature, motion.source,
+                  motion.warnings)
 
 
 def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list[str]]:
@@ -218,7 +297,7 @@ def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list
     out of range is an error, or with ``clamp`` the nearest in-range pose.
     """
     result = quat.identity((motion.frames, len(NODES)))
-    warnings: list[str] = []
+    warnings = list(motion.warnings)
     times = np.arange(1, motion.frames + 1, dtype=float)
     for joint, track in motion.tracks.items():
         where = f"{motion.source}: joints.{joint}"
@@ -231,7 +310,7 @@ def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list
             after = int(np.searchsorted(track.frames, times[i]))
             raise ArmsAnimationError(
                 f"{where}: frame {i + 1}, between keys {after} and {after + 1}, "
-                f"leaves the anatomical range: {problems[i]} (pass --clamp to limit it)"
+                f"leaves the anatomical range: {problems[i]}; clamping limits it", option="clamp"
             )
         if bad:
             warnings.append(f"{where}: {len(bad)} frame(s) between keys clamped to the "
@@ -247,7 +326,8 @@ def _limit_keys(joint: str, track: Track, where: str, clamp: bool, warnings: lis
         at = f"{where} key {index + 1} (frame {track.frames[index]:g})"
         if not clamp:
             raise ArmsAnimationError(
-                f"{at}: outside the anatomical range: {problem} (pass --clamp to limit it)"
+                f"{at}: outside the anatomical range: {problem}; clamping limits it",
+                option="clamp",
             )
         warnings.append(f"{at}: clamped to the anatomical range ({problem})")
     return limits.clamp(joint, track.rotations) if problems else track.rotations

@@ -13,6 +13,7 @@ import numpy as np
 
 from . import motion as motions
 from .anthropometry import DEFAULT_STATURE, check_stature, offsets
+from .errors import ArmsAnimationError
 from .model import positions
 
 
@@ -51,7 +52,10 @@ def build(
     if fps is not None or frames is not None:
         motion = motions.retime(motion, fps, frames)
     if stature is not None:
-        height = check_stature(stature, "--stature")
+        try:
+            height = check_stature(stature)
+        except ArmsAnimationError as error:
+            raise ArmsAnimationError(str(error), option="stature") from None
     else:
         height = motion.stature or DEFAULT_STATURE
     node_offsets = offsets(height)

@@ -1,5 +1,6 @@
 """The command line as a user meets it: exit codes, one-line errors, files left alone."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -93,7 +94,11 @@ BAD_MOTIONS = {
     "fps zero": GOOD.replace("fps = 25", "fps = 0"),
     "fps negative": GOOD.replace("fps = 25", "fps = -1"),
     "fps infinite": GOOD.replace("fps = 25", "fps = inf"),
-    "frames below 2": GOOD.replace("frames = 5", "frames = 1").replace("frame = 1", "frame = 1"),
+    "frames below 2": GOOD.replace("frames = 5", "frames = 1"),
+    "unknown angle name": GOOD.replace('axis = "X", angle = 10', "flexon = 10"),
+    "abduction on a hinge": GOOD.replace('axis = "X", angle = 10', "abduction = 10"),
+    "flexion out of range": GOOD.replace('axis = "X", angle = 10', "flexion = 150"),
+    "key without a frame": GOOD.replace("frame = 1, ", ""),
     "stature zero": GOOD + "stature = 0\n",
     "stature implausible": GOOD + "stature = 12\n",
 }
@@ -148,6 +153,22 @@ def test_missing_motion_file(tmp_path, existing):
                    "absent.toml")
 
 
+def test_built_in_names_in_any_case_and_a_near_miss_lists_them(tmp_path, existing):
+    result = run("generate", "Bending", "-o", tmp_path / "b.c3d")
+    assert result.returncode == 0, result.stderr
+    before = snapshot(tmp_path)
+    assert_refused(run("generate", "bend", "-o", existing), tmp_path, before,
+                   "bend", "bending", "lifting")
+
+
+def test_a_c3d_file_given_as_a_motion_points_at_fit(tmp_path, existing):
+    recording = tmp_path / "b.c3d"
+    run("generate", "bending", "-o", recording)
+    before = snapshot(tmp_path)
+    assert_refused(run("generate", recording, "-o", existing), tmp_path, before,
+                   "C3D recording", "fit")
+
+
 def test_output_directory_missing(tmp_path):
     before = snapshot(tmp_path)
     assert_refused(run("generate", "bending", "-o", tmp_path / "no" / "x.c3d"), tmp_path,
@@ -177,8 +198,8 @@ def test_info_on_our_own_file(tmp_path):
     run("generate", "bending", "-o", out)
     result = run("info", out)
     assert result.returncode == 0, result.stderr
-    for word in ("LWJC", "125", "25", "mm"):
-        assert word in result.stdout
+    for pattern in (r"\bLWJC\b", r"\b125 frames|frames: +125\b", r"\b25 (Hz|fps)", r"\bmm\b"):
+        assert re.search(pattern, result.stdout), pattern
 
 
 @pytest.mark.skipif(not SAMPLES.is_dir(), reason="../shared/samples is not beside this clone")

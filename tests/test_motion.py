@@ -1,5 +1,6 @@
 """Motion files: the format of SPEC section 6, its interpolation, retiming and limits."""
 
+import re
 import textwrap
 
 import numpy as np
@@ -177,3 +178,135 @@ def test_the_documented_example_loads_and_stays_in_range(tmp_path):
     animation = pipeline.build(path)
     assert (animation.name, animation.frames, animation.stature) == ("wave", 150, 1.8)
     assert animation.warnings == ()
+
+
+def clinical(m, label):
+    from arms_animation.core.angles import clinical_angles
+
+    return clinical_angles(motion.articulations(m)[0])[label]
+
+
+def test_anatomical_keys_any_subset_missing_components_zero():
+    m = parse("""
+        [joints.right_shoulder]
+        keys = [{ frame = 1 }, { frame = 6, flexion = 60, abduction = 30, rotation = -20 },
+                { frame = 11, abduction = 45 }]
+        [joints.left_knee]
+        keys = [{ frame = 1, flexion = 0 }, { frame = 11, flexion = 90 }]
+    """)
+    shoulder = clinical(m, "RShoulderAngles")
+    assert np.allclose(shoulder[[0, 5, 10]], [[0, 0, 0], [60, 30, -20], [0, 45, 0]], atol=0.01)
+    assert np.allclose(clinical(m, "LKneeAngles")[[0, 10], 0], [0, 90], atol=0.01)
+
+
+def test_anatomical_keys_are_slerped_like_every_key():
+    m = parse("""
+        [joints.left_hip]
+        keys = [{ frame = 1, flexion = 10, abduction = 20 }, { frame = 11, rotation = 30 }]
+    """)
+    q = motion.articulations(m)[0][:, skeleton.INDEX["left_hip"]]
+    assert np.allclose(q, quat.slerp(q[0], q[-1], np.linspace(0, 1, 11)), atol=1e-12)
+
+
+def test_the_three_ways_to_write_a_key_give_one_pose():
+    arm_out = [
+        "{ frame = 1, abduction = 90 }",  # clinical (Cardan) angles
+        "{ frame = 1, plane = 0, elevation = 90 }",  # ISB globe angles
+        "{ frame = 1, axis = [-1, -1, -1], angle = 120 }",
+        "{ frame = 1, quaternion = [0.5, -0.5, -0.5, -0.5] }",
+    ]
+    poses = [motion.articulations(parse(f"[joints.right_shoulder]\nkeys = [{key}]"))[0][0]
+             for key in arm_out]
+    for pose in poses[1:]:
+        assert np.allclose(pose, poses[0], atol=1e-9) or np.allclose(pose, -poses[0], atol=1e-9)
+
+
+def test_globe_angles_reach_overhead_where_the_cardan_angles_lock():
+    m = parse("""
+        [joints.left_shoulder]
+        keys = [{ frame = 1, plane = 0, elevation = 170 },
+                { frame = 11, plane = 90, elevation = 170 }]
+    """)
+    left = motion.articulations(m)[0][:, skeleton.INDEX["left_shoulder"]]
+    arm = quat.rotate(left, [0, 1, 0])
+    assert np.allclose(np.degrees(np.arccos(arm[:, 2])), 10, atol=1e-9)  # 10 degrees off vertical
+
+
+@pytest.mark.parametrize("joint, key, message", [
+    ("left_elbow", "{ frame = 1, abduction = 10 }", "left_elbow has no abduction (a hinge"),
+    ("right_knee", "{ frame = 1, rotation = 10 }", "right_knee has no rotation (a hinge"),
+    ("left_hip", "{ frame = 1, elevation = 10 }", "left_hip has no elevation"),
+    ("neck", "{ frame = 1, flex = 10 }", "unknown field 'flex'"),
+    ("left_elbow", "{ frame = 1, pronation = 10 }", "unknown field 'pronation'"),
+    ("left_shoulder", "{ frame = 1, flexion = 10, plane = 0 }", "give one set"),
+    ("left_shoulder", "{ frame = 1, flexion = 10, angle = 3 }", "not both"),
+    ("left_shoulder", "{ frame = 1, flexion = 'ten' }", "flexion 'ten' must be a finite number"),
+    ("left_shoulder", "{ flexion = 10 }", "key 1: the field 'frame' is missing"),
+    ("left_elbow", "{ frame = 1, flexion = 170 }", "flexion 170.0 deg exceeds 145"),
+])
+def test_bad_anatomical_keys_name_file_joint_and_key(joint, key, message):
+    with pytest.raises(ArmsAnimationError, match=re.escape(message)) as caught:
+        motion.articulations(parse(f"[joints.{joint}]\nkeys = [{key}]"))
+    assert str(caught.value).startswith(f"test.toml: joints.{joint} key 1")
+
+
+def test_out_of_range_names_the_clamp_option_without_a_flag():
+    with pytest.raises(ArmsAnimationError) as caught:
+        motion.articulations(parse("[joints.left_elbow]\nkeys = [{ frame = 1, flexion = 170 }]"))
+    assert caught.value.option == "clamp" and "--" not in str(caught.value)
+
+
+def test_angles_that_look_like_radians_are_warned_about_naming_the_joint():
+    m = parse("""
+        [joints.right_elbow]
+        keys = [{ frame = 1, axis = "X", angle = 0 }, { frame = 11, axis = "X", angle = 2.36 }]
+        [joints.left_elbow]
+        keys = [{ frame = 1, axis = "X", angle = 0 }, { frame = 11, axis = "X", angle = 90 }]
+    """)
+    warnings = motion.articulations(m)[1]
+    assert len(warnings) == 1 and "joints.right_elbow" in warnings[0]
+    assert "radians" in warnings[0]
+    whole = parse('[joints.left_elbow]\nkeys = [{ frame = 1, axis = "X", angle = 3 }]')
+    assert motion.articulations(whole)[1] == []
+
+
+def test_keys_on_leaf_joints_are_warned_about_once():
+    m = parse("""
+        [joints.right_wrist]
+        keys = [{ frame = 1, flexion = 20 }]
+        [joints.head]
+        keys = [{ frame = 1, flexion = 20 }]
+    """)
+    warnings = motion.articulations(m)[1]
+    assert len(warnings) == 1
+    assert "right_wrist" in warnings[0] and "head" in warnings[0] and "C3D" in warnings[0]
+
+
+@pytest.mark.parametrize("name", ["bending", "Bending", "LIFTING", " lifting"])
+def test_built_in_names_in_any_case(name):
+    assert motion.load(name).name == name.strip().lower()
+
+
+def test_an_unknown_name_lists_the_built_in_motions():
+    with pytest.raises(ArmsAnimationError, match="bend: no such motion file.*bending, lifting"):
+        motion.load("bend")
+
+
+def test_a_c3d_recording_given_as_a_motion_points_at_fit(tmp_path):
+    recording = tmp_path / "walk.dat"
+    recording.write_bytes(b"\x02\x50" + bytes(range(128, 256)) * 4)
+    for path in (recording, tmp_path / "walk.c3d"):
+        path.write_bytes(recording.read_bytes())
+        with pytest.raises(ArmsAnimationError, match="is a C3D recording.*fit"):
+            motion.load(path)
+
+
+def test_retiming_errors_name_the_option_not_a_flag():
+    for kwargs, option in (({"fps": 0}, "fps"), ({"frames": 1}, "frames"),
+                           ({"fps": 1e9}, "fps")):
+        with pytest.raises(ArmsAnimationError) as caught:
+            motion.retime(motion.load("bending"), **kwargs)
+        assert caught.value.option == option and "--" not in str(caught.value)
+    with pytest.raises(ArmsAnimationError) as caught:
+        pipeline.build("bending", stature=9)
+    assert caught.value.option == "stature" and "--" not in str(caught.value)
