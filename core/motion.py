@@ -22,7 +22,8 @@ from .skeleton import INDEX, NODES
 
 BUILTIN_DIR = Path(__file__).with_name("motions")
 BUILTIN = ("bending", "lifting")
-_TOP_KEYS = {"name", "fps", "frames", "stature", "joints", "description"}
+_TOP_KEYS = {"name", "fps", "frames", "stature", "joints", "description",
+             "offsets", "root", "limits"}
 _JOINT_KEYS = {"keys", "ease"}
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 MAX_FRAMES = 1_000_000  # 5.5 hours at 50 Hz, under 1 GB in memory; guards against a typo
@@ -45,6 +46,18 @@ class Motion:
     tracks: dict[str, Track] = field(default_factory=dict)
     stature: float | None = None
     source: str = "<motion>"
+    # A fitted motion (SPEC section 11) also carries its subject and its path:
+    offsets: np.ndarray | None = None  # (15, 3) metres; None: from the stature
+    root: RootTrack | None = None  # None: the root stays at the origin
+    limits: str = "enforce"  # "report": out-of-range frames warn (measured motion)
+
+
+@dataclass(frozen=True)
+class RootTrack:
+    """Positions of ``back`` (metres, lab frame) at key frames; linear between, held outside."""
+
+    frames: np.ndarray
+    positions: np.ndarray
 
 
 def builtin_path(name: str) -> Path:
@@ -90,7 +103,76 @@ def parse(text: str, where: str = "<motion>") -> Motion:
         raise ArmsAnimationError(f"{where}: joints must be a table of [joints.NAME] sections")
     tracks = {joint: _track(joint, spec, frames, f"{where}: joints.{joint}")
               for joint, spec in joints.items()}
-    return Motion(name, fps, frames, tracks, stature, where)
+    return Motion(name, fps, frames, tracks, stature, where, *_subject(data, frames, where))
+
+
+def _subject(data: dict, frames: int, where: str):
+    """The optional ``[offsets]``, ``[root]`` and ``limits`` of a fitted motion."""
+    limits_mode = data.get("limits", "enforce")
+    if limits_mode not in ("enforce", "report"):
+        raise ArmsAnimationError(f"{where}: limits {limits_mode!r} must be 'enforce' or 'report'")
+    node_offsets = _offsets(data["offsets"], f"{where}: offsets") if "offsets" in data else None
+    root = _root(data["root"], frames, f"{where}: root") if "root" in data else None
+    return node_offsets, root, limits_mode
+
+
+def _offsets(table, where: str) -> np.ndarray:
+    """Every node's offset from its parent, by node name; ``back`` may be left out (zero)."""
+    if not isinstance(table, dict):
+        raise ArmsAnimationError(f"{where}: must be a table of node = [x, y, z] (metres)")
+    unknown = sorted(set(table) - set(NODES))
+    if unknown:
+        raise ArmsAnimationError(
+            f"{where}: unknown node {unknown[0]!r} (known: {', '.join(NODES)})"
+        )
+    missing = [node for node in NODES[1:] if node not in table]
+    if missing:
+        raise ArmsAnimationError(f"{where}: missing node {missing[0]!r} (every node but back "
+                                 "needs its offset)")
+    result = np.zeros((len(NODES), 3))
+    for node, value in table.items():
+        result[INDEX[node]] = _point(value, f"{where}.{node}")
+    return result
+
+
+def _root(spec, frames: int, where: str) -> RootTrack:
+    if not isinstance(spec, dict) or set(spec) != {"keys"} or not isinstance(spec["keys"], list) \
+            or not spec["keys"]:
+        raise ArmsAnimationError(f"{where}: must be a table with keys = [{{ frame = 1, "
+                                 "position = [x, y, z] }, ...] (metres)")
+    key_frames, points = [], []
+    for number, key in enumerate(spec["keys"], start=1):
+        at = f"{where} key {number}"
+        if not isinstance(key, dict) or set(key) != {"frame", "position"}:
+            raise ArmsAnimationError(f"{at}: must be a table {{ frame = N, position = [x, y, z] }}")
+        frame = key["frame"]
+        if isinstance(frame, bool) or not isinstance(frame, int) or not 1 <= frame <= frames:
+            raise ArmsAnimationError(f"{at}: frame {frame!r} must be a whole number in 1..{frames}")
+        if key_frames and frame <= key_frames[-1]:
+            raise ArmsAnimationError(f"{at}: frame {frame} is not after the previous key's frame "
+                                     f"{key_frames[-1]} (key frames must strictly increase)")
+        key_frames.append(frame)
+        points.append(_point(key["position"], at))
+    return RootTrack(np.array(key_frames, dtype=float), np.array(points))
+
+
+def _point(value, where: str) -> np.ndarray:
+    if not isinstance(value, list) or len(value) != 3 or not all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in value
+    ):
+        raise ArmsAnimationError(f"{where}: must be [x, y, z], three finite numbers (metres), "
+                                 f"got {value!r}")
+    return np.array(value, dtype=float)
+
+
+def root_positions(motion: Motion) -> np.ndarray | None:
+    """``(frames, 3)`` root translation of a motion with a ``[root]``, else None."""
+    if motion.root is None:
+        return None
+    times = np.arange(1, motion.frames + 1, dtype=float)
+    keys = motion.root
+    return np.stack([np.interp(times, keys.frames, keys.positions[:, axis])
+                     for axis in range(3)], axis=1)
 
 
 def _require(data: dict, key: str, where: str):
@@ -208,7 +290,10 @@ def retime(motion: Motion, fps: float | None = None, frames: int | None = None) 
         joint: Track(1.0 + (track.frames - 1.0) * scale, track.rotations, track.ease)
         for joint, track in motion.tracks.items()
     }
-    return Motion(motion.name, new_fps, new_frames, tracks, motion.stature, motion.source)
+    root = motion.root and RootTrack(1.0 + (motion.root.frames - 1.0) * scale,
+                                     motion.root.positions)
+    return Motion(motion.name, new_fps, new_frames, tracks, motion.stature, motion.source,
+                  motion.offsets, root, motion.limits)
 
 
 def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list[str]]:
@@ -222,6 +307,11 @@ def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list
     times = np.arange(1, motion.frames + 1, dtype=float)
     for joint, track in motion.tracks.items():
         where = f"{motion.source}: joints.{joint}"
+        if motion.limits == "report" and not clamp:  # measured motion: told, never refused
+            values = _interpolate(track.frames, track.rotations, times, track.ease)
+            warnings.extend(_out_of_range(joint, values, where))
+            result[:, INDEX[joint]] = values
+            continue
         keys = _limit_keys(joint, track, where, clamp, warnings)
         values = _interpolate(track.frames, keys, times, track.ease)
         problems = limits.violations(joint, values)
@@ -239,6 +329,15 @@ def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list
             values = limits.clamp(joint, values)
         result[:, INDEX[joint]] = values
     return result, warnings
+
+
+def _out_of_range(joint: str, values: np.ndarray, where: str) -> list[str]:
+    problems = limits.violations(joint, values)
+    if not problems:
+        return []
+    first = min(problems)
+    return [f"{where}: {len(problems)} frame(s) outside the anatomical range, kept as measured "
+            f"(first: frame {first + 1}, {problems[first]})"]
 
 
 def _limit_keys(joint: str, track: Track, where: str, clamp: bool, warnings: list[str]):

@@ -13,6 +13,7 @@ import numpy as np
 
 from . import motion as motions
 from .anthropometry import DEFAULT_STATURE, check_stature, offsets
+from .errors import ArmsAnimationError
 from .model import positions
 
 
@@ -45,16 +46,24 @@ def build(
 ) -> Animation:
     """Load (a built-in name, a path or a parsed Motion), retime, limit, evaluate.
 
-    Stature: the argument, else the motion file's, else the default 1.75 m.
+    Stature: the argument, else the motion file's, else the default 1.75 m; a
+    fitted motion's own offsets and root translation stand instead (SPEC 11).
     """
     motion = source if isinstance(source, motions.Motion) else motions.load(source)
     if fps is not None or frames is not None:
         motion = motions.retime(motion, fps, frames)
+    if stature is not None and motion.offsets is not None:
+        raise ArmsAnimationError(f"{motion.source}: has the subject's own offsets; a stature "
+                                 "does not apply to it", option="stature")
     if stature is not None:
         height = check_stature(stature, "--stature")
     else:
         height = motion.stature or DEFAULT_STATURE
-    node_offsets = offsets(height)
+    node_offsets = offsets(height) if motion.offsets is None else motion.offsets
     articulations, warnings = motions.articulations(motion, clamp)
-    return Animation(motion.name, motion.fps, height, articulations,
-                     positions(articulations, node_offsets), node_offsets, tuple(warnings))
+    points = positions(articulations, node_offsets)
+    root = motions.root_positions(motion)
+    if root is not None:
+        points += root[:, None, :]
+    return Animation(motion.name, motion.fps, height, articulations, points, node_offsets,
+                     tuple(warnings), root=root)
