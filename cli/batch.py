@@ -1,0 +1,218 @@
+"""Many recordings at once: ``fit DIR_OR_GLOB ... --output-dir OUT [--jobs N]``.
+
+A worker takes one file and returns its summary row, and never raises, so one
+bad file is one bad line and the others go on. The same rows come back from
+joblib's processes on this machine or from a Dask cluster (a lab's whole
+database, with no change of code), and end in ``OUT/summary.csv``.
+"""
+
+from __future__ import annotations
+
+import csv
+import glob
+import io
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from pathlib import Path
+
+from ..core.errors import ArmsAnimationError
+from ..core.paths import check_writable
+
+COLUMNS = ("file", "status", "frames", "fitted_frames", "rmse_mm", "markers", "error")
+SUMMARY = "summary.csv"
+FITTED, FAILED = "fitted", "failed"
+Worker = Callable[[Path], dict]
+
+
+def add_arguments(p) -> None:
+    """The batch options, added to the ``fit`` command's parser."""
+    p.add_argument("--output-dir", metavar="OUT",
+                   help="fit every recording given (files, directories of .c3d files, glob "
+                   "patterns) into OUT: one fitted C3D and one report JSON each, and "
+                   f"OUT/{SUMMARY}")
+    p.add_argument("--jobs", type=int, default=1, metavar="N",
+                   help="with --output-dir: recordings fitted at once (processes; -1: one per "
+                   "core; default 1)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="with --output-dir: run the fits on the Dask cluster at ADDRESS "
+                   "(e.g. tcp://10.0.0.5:8786; the files must be at the same paths there)")
+
+
+def recordings(patterns: Sequence[str]) -> list[Path]:
+    """The files named: as given, every ``*.c3d`` in a directory, or what a glob matches."""
+    found: dict[Path, None] = {}
+    for pattern in patterns:
+        path = Path(pattern)
+        if path.is_dir():
+            matches = sorted(p for p in path.iterdir() if p.suffix.lower() == ".c3d"
+                             and p.is_file())
+        elif path.exists():
+            matches = [path]
+        else:
+            matches = sorted(Path(p) for p in glob.glob(pattern, recursive=True)
+                             if Path(p).is_file())
+        if not matches:
+            raise ArmsAnimationError(f"{pattern}: no such file, and no C3D file matches it")
+        found.update((match.resolve(), None) for match in matches)
+    return list(found)
+
+
+def outputs(files: Sequence[Path], out_dir: Path) -> dict[Path, Path]:
+    """Each recording's fitted C3D in ``out_dir`` (its report beside it, as .json)."""
+    targets: dict[Path, Path] = {}
+    for file in files:
+        target = (out_dir / file.name).with_suffix(".c3d")
+        if target in targets:
+            raise ArmsAnimationError(f"{targets[target]} and {file} would both be written "
+                                     f"to {target}; give them separate batches")
+        if target.resolve() == file:
+            raise ArmsAnimationError(f"{file}: the output directory holds the recording "
+                                     "itself; choose another output directory")
+        targets[target] = file
+    return {file: target for target, file in targets.items()}
+
+
+def prepare(out_dir: str | os.PathLike) -> Path:
+    """Create the output directory if need be, and refuse one we cannot write in."""
+    folder = Path(out_dir)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise ArmsAnimationError(f"{folder}: exists and is not a directory") from None
+    except OSError as error:
+        raise ArmsAnimationError(f"{folder}: cannot create the output directory "
+                                 f"({error.strerror or error})") from None
+    check_writable(folder, folder / SUMMARY)
+    return folder
+
+
+def safely(work: Worker, file: Path) -> dict:
+    """``work(file)``, or a failed row saying why: never an exception."""
+    try:
+        row = dict(work(file))
+    except Exception as error:  # one bad file must not stop the others
+        row = {"status": FAILED, "error": _one_line(error)}
+    row["file"] = str(file)
+    row.setdefault("status", FITTED)
+    return {column: row.get(column, "") for column in COLUMNS}
+
+
+def run_batch(files: Sequence[Path], work: Worker, *, jobs: int = 1,
+              scheduler: str | None = None,
+              progress: Callable[[int, int, dict], None] | None = None) -> list[dict]:
+    """Every file's row, in the order given; ``progress(done, total, row)`` as each finishes."""
+    if jobs == 0 or jobs < -1:
+        raise ArmsAnimationError(f"jobs {jobs}: give a number of processes >= 1, or -1 for "
+                                 "one per core", option="jobs")
+    rows = _on_dask(files, work, scheduler) if scheduler else _on_joblib(files, work, jobs)
+    done: dict[str, dict] = {}
+    for row in rows:
+        done[row["file"]] = row
+        if progress:
+            progress(len(done), len(files), row)
+    return [done.get(str(file)) or safely(_lost, file) for file in files]
+
+
+def _on_joblib(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[dict]:
+    try:
+        from joblib import Parallel, delayed
+    except ImportError:
+        raise ArmsAnimationError("fitting a batch needs joblib: pip install "
+                                 "'arms-animation[batch]'") from None
+    if jobs == 1:  # no process to start: the same rows, in this process
+        return (safely(work, file) for file in files)
+    parallel = Parallel(n_jobs=jobs, return_as="generator_unordered")  # joblib >= 1.4
+    return parallel(delayed(safely)(work, file) for file in files)
+
+
+def _on_dask(files: Sequence[Path], work: Worker, address: str) -> Iterator[dict]:
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError:
+        raise ArmsAnimationError("a Dask scheduler needs dask.distributed: pip install "
+                                 "'arms-animation[batch]'") from None
+    try:
+        client = Client(address)  # waits distributed.comm.timeouts.connect (dask config)
+    except (OSError, TimeoutError, ValueError) as error:
+        raise ArmsAnimationError(f"{address}: cannot reach the Dask scheduler ({error})",
+                                 option="scheduler") from None
+    return _collect(client, files, work, as_completed)
+
+
+def _collect(client, files: Sequence[Path], work: Worker, as_completed) -> Iterator[dict]:
+    with client:
+        futures = client.map(safely, [work] * len(files), list(files), pure=False)
+        where = {future.key: file for future, file in zip(futures, files, strict=True)}
+        for future in as_completed(futures):
+            try:
+                yield future.result()
+            except Exception as error:  # a worker lost, a result that did not come back
+                yield safely(_raiser(error), where[future.key])
+
+
+def _lost(file: Path) -> dict:
+    raise RuntimeError("no result came back for this file")
+
+
+def _raiser(error: Exception) -> Worker:
+    def work(file: Path) -> dict:
+        raise error
+    return work
+
+
+def write_summary(rows: Iterable[dict], path: Path) -> None:
+    """The summary table as CSV, written whole or not at all."""
+    text = io.StringIO()
+    writer = csv.DictWriter(text, COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    handle, temporary = tempfile.mkstemp(prefix=".arms_", suffix=".tmp.csv", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
+            stream.write(text.getvalue())
+        os.replace(temporary, path)
+    except OSError as error:
+        Path(temporary).unlink(missing_ok=True)
+        raise ArmsAnimationError(f"{path}: could not write ({error.strerror or error})") \
+            from None
+
+
+def line(done: int, total: int, row: dict) -> str:
+    """One progress line per finished file."""
+    name = Path(row["file"]).name
+    count = f"[{done:>{len(str(total))}}/{total}]"
+    if row["status"] != FITTED:
+        return f"{count} failed {name}: {row['error']}"
+    return (f"{count} fitted {name}: {row['fitted_frames']} of {row['frames']} frames, "
+            f"RMSE {row['rmse_mm']} mm, {row['markers']}")
+
+
+def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[[Path], Worker],
+        jobs: int = 1, scheduler: str | None = None) -> int:
+    """The whole batch from the command line; the exit status (0: every file fitted, else 1).
+
+    ``work_for(out_dir)`` gives the worker, so the options reach every process.
+    """
+    files = recordings(patterns)
+    folder = prepare(out_dir)
+    outputs(files, folder)  # refuse clashing names before any work
+    rows = run_batch(files, work_for(folder), jobs=jobs, scheduler=scheduler,
+                     progress=lambda done, total, row: print(line(done, total, row), flush=True))
+    summary = folder / SUMMARY
+    write_summary(rows, summary)
+    failed = sum(row["status"] != FITTED for row in rows)
+    print(f"{summary}: {len(rows) - failed} of {len(rows)} recordings fitted")
+    if failed:
+        print(f"error: {failed} of {len(rows)} recordings could not be fitted "
+              f"(listed in {summary})", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _one_line(error: BaseException) -> str:
+    text = str(error).strip() or type(error).__name__
+    if not isinstance(error, ArmsAnimationError):
+        text = f"{type(error).__name__}: {text}"
+    return text.splitlines()[0]
