@@ -1,9 +1,10 @@
 """Command line: ``arms-animation COMMAND ...`` (also ``python -m arms_animation``).
 
 Each command is a module here with ``add(commands)`` (its parser) and
-``run(args)``. Bad input ends with one line ``error: ...`` on stderr and exit
-2; a failed write of the output (a closed pipe, a full disk) exit 1;
-Ctrl-C exit 130. Never a traceback, and no output file created or changed.
+``run(args)`` (which may return an exit status: 1 for a batch with failed
+files). Bad input ends with one line ``error: ...`` on stderr and exit 2; a
+failed write of the output (a closed pipe, a full disk) exit 1; Ctrl-C exit
+130. Never a traceback, and no output file created or changed.
 """
 
 from __future__ import annotations
@@ -69,7 +70,7 @@ def hint(error: ArmsAnimationError) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser().parse_args(argv)
-        args.run(args)
+        status = args.run(args)  # None, or a batch's status (1: some files failed)
         sys.stdout.flush()
     except ArmsAnimationError as error:
         return _fail(f"error: {hint(error)}", EXIT_BAD_INPUT)
@@ -82,7 +83,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{error.filename}: " if error.filename else ""
         return _fail(f"error: {where}could not write ({error.strerror or error})",
                      EXIT_WRITE_FAILED)
-    return 0
+    return status or 0
 
 
 def _fail(line: str, code: int) -> int:

@@ -9,8 +9,11 @@ database, with no change of code), and end in ``OUT/summary.csv``.
 from __future__ import annotations
 
 import csv
+import functools
 import glob
 import io
+import json
+import math
 import os
 import sys
 import tempfile
@@ -168,10 +171,14 @@ def write_summary(rows: Iterable[dict], path: Path) -> None:
     writer = csv.DictWriter(text, COLUMNS, lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    handle, temporary = tempfile.mkstemp(prefix=".arms_", suffix=".tmp.csv", dir=path.parent)
+    _atomic_text(path, text.getvalue(), ".csv")
+
+
+def _atomic_text(path: Path, text: str, suffix: str) -> None:
+    handle, temporary = tempfile.mkstemp(prefix=".arms_", suffix=f".tmp{suffix}", dir=path.parent)
     try:
         with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
-            stream.write(text.getvalue())
+            stream.write(text)
         os.replace(temporary, path)
     except OSError as error:
         Path(temporary).unlink(missing_ok=True)
@@ -211,8 +218,89 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
     return 0
 
 
+FIT_OPTIONS = ("markers", "static", "marker_diameter", "refine", "fill_gaps", "lowpass", "clamp")
+SINGLE_FILE = ("output", "report", "motion_out", "plot")
+
+
+def from_args(args) -> int:
+    """``fit DIR_OR_GLOB ... --output-dir OUT``: the ``fit`` command's options, every file."""
+    given = [name for name in SINGLE_FILE if getattr(args, name, None)]
+    if given:
+        raise ArmsAnimationError(f"--{given[0].replace('_', '-')} names one file; with "
+                                 "--output-dir each recording gets OUT/NAME.c3d and OUT/NAME.json")
+    options = {name: getattr(args, name) for name in FIT_OPTIONS if hasattr(args, name)}
+    angles = bool(getattr(args, "angles", False))
+    patterns = args.recording if isinstance(args.recording, list) else [args.recording]
+    return run(patterns, args.output_dir,
+               lambda folder: functools.partial(fit_file, out_dir=folder, options=options,
+                                                angles=angles),
+               jobs=args.jobs, scheduler=args.scheduler)
+
+
+def fit_file(file: Path, out_dir: Path, options: dict, angles: bool = False) -> dict:
+    """Fit one recording into ``out_dir`` (NAME.c3d, NAME.json); its summary row."""
+    from ..core.c3d import read_c3d
+    from ..core.fit import fit
+
+    options = dict(options)
+    if options.get("static"):
+        options["static"] = read_c3d(options["static"])
+    result = fit(read_c3d(file), **options)
+    target = (out_dir / file.name).with_suffix(".c3d")
+    write_fitted(result, target, angles)
+    write_report(result.report, target.with_suffix(".json"))
+    report = result.report
+    return {"frames": report["frames"], "fitted_frames": report["fitted_frames"],
+            "rmse_mm": _rounded(report.get("rmse_mm")), "markers": report["markers"]}
+
+
+def write_fitted(result, target: Path, angles: bool = False) -> None:
+    """The fitted animation as C3D: the recording's rate, first frame and screen axes."""
+    import numpy as np
+
+    from ..core.c3d import write_c3d
+
+    animation = result.animation
+    points = animation.positions
+    if animation.valid is not None:
+        points = np.where(animation.valid[..., None], points, np.nan)
+    extra = {}
+    if angles:
+        from ..core.angles import clinical_angles
+
+        extra["angles"] = clinical_angles(animation.articulations, up=animation.screen[1])
+    write_c3d(target, points, animation.fps, first_frame=animation.first_frame,
+              screen=animation.screen, **extra)
+
+
+def write_report(report: dict, path: Path) -> None:
+    """The report as JSON, written whole or not at all."""
+    text = json.dumps(_plain(report), indent=2, allow_nan=False) + "\n"
+    _atomic_text(path, text, ".json")
+
+
+def _plain(value):
+    """numpy scalars and arrays as JSON numbers and lists; NaN (nothing measured) as null."""
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, dict):
+        return {str(key): _plain(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(item) for item in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _rounded(value) -> float | str:
+    return "" if value is None else round(float(value), 2)
+
+
 def _one_line(error: BaseException) -> str:
-    text = str(error).strip() or type(error).__name__
+    from . import hint
+
+    text = (hint(error) if isinstance(error, ArmsAnimationError) else str(error)).strip()
+    text = text or type(error).__name__
     if not isinstance(error, ArmsAnimationError):
         text = f"{type(error).__name__}: {text}"
     return text.splitlines()[0]

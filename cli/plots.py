@@ -59,6 +59,11 @@ def write_plots(folder: str | os.PathLike, fitted: np.ndarray, measured: np.ndar
     return written
 
 
+def check_matplotlib() -> None:
+    """Refuse, in one line, before any work, when matplotlib is not installed."""
+    _matplotlib()
+
+
 def _matplotlib():
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
