@@ -2,19 +2,28 @@
 
 ``register``/``unregister`` add and remove every class, the File > Export
 entry and ``Scene.arms_animation``; disable then enable leaves nothing behind.
+A Blender older than 4.2 is refused before anything is registered. The
+modules load only then, so ``addon.headless`` and ``addon.options`` import
+without ``bpy`` (the command line parses its options before Blender loads).
 """
 
 from __future__ import annotations
 
-import bpy
 
-from . import operators, panel, properties
+def _classes() -> tuple:
+    from . import operators, panel, properties
 
-_CLASSES = (properties.ArmsAnimationSettings, *operators.CLASSES, panel.VIEW3D_PT_arms_animation)
+    return (properties.ArmsAnimationSettings, *operators.CLASSES,
+            panel.VIEW3D_PT_arms_animation)
 
 
 def register() -> None:
-    for cls in _CLASSES:
+    import bpy
+
+    from . import compat, operators, properties
+
+    compat.check_blender(bpy.app.version)
+    for cls in _classes():
         bpy.utils.register_class(cls)
     bpy.types.Scene.arms_animation = bpy.props.PointerProperty(
         type=properties.ArmsAnimationSettings)
@@ -22,8 +31,12 @@ def register() -> None:
 
 
 def unregister() -> None:
+    import bpy
+
+    from . import operators
+
     bpy.types.TOPBAR_MT_file_export.remove(operators.menu_export)
     if hasattr(bpy.types.Scene, "arms_animation"):
         del bpy.types.Scene.arms_animation
-    for cls in reversed(_CLASSES):
+    for cls in reversed(_classes()):
         bpy.utils.unregister_class(cls)

@@ -12,7 +12,7 @@ from ..core.pipeline import Animation, build
 from .armature import NO_MODEL, build_armature, find_model, neutral_positions, stature_of
 from .figure import build_figure, find_figure
 from .keying import key_animation
-from .stage import build_stage
+from .stage import build_stage, place_model, world_positions
 
 
 def create_model(scene: bpy.types.Scene, stature: float) -> bpy.types.Object:
@@ -21,7 +21,9 @@ def create_model(scene: bpy.types.Scene, stature: float) -> bpy.types.Object:
     remove_model(scene)
     armature = build_armature(scene, stature)
     build_figure(armature, stature)
-    build_stage(scene, neutral_positions(stature)[None], stature)
+    place_model(scene, armature, stature)
+    bpy.context.view_layer.update()  # matrix_world follows the new location
+    build_stage(scene, world_positions(armature, neutral_positions(stature)[None]), stature)
     return armature
 
 
@@ -64,5 +66,6 @@ def animate(scene: bpy.types.Scene, source: str | Path, clamp: bool = False) -> 
 
 def apply_animation(scene: bpy.types.Scene, animation: Animation) -> None:
     """Key an animation the core has already built onto the model; frame the camera on it."""
-    key_animation(scene, require_model(scene), animation)
-    build_stage(scene, animation.positions, animation.stature)
+    model = require_model(scene)
+    key_animation(scene, model, animation)
+    build_stage(scene, world_positions(model, animation.positions), animation.stature)

@@ -1,28 +1,48 @@
-"""The few places Blender 4.2 to 5.0 differ, kept in one module.
+"""The few places Blender 4.2 to 5.0 differ, kept in this one module (the rest of
+the add-on calls these functions and never tests ``bpy.app.version`` itself).
 
+- Older than 4.2: refused (``check_blender``), with the version found and needed.
 - Actions: 4.4 brought slots and channelbags (``Action.fcurves`` is gone in
   5.0); 4.2-4.3 keep F-curves on the action itself.
 - EEVEE's engine id is ``BLENDER_EEVEE_NEXT`` in 4.2-4.x, ``BLENDER_EEVEE`` in 5.0.
 - Video output: 5.0 asks for ``image_settings.media_type = 'VIDEO'`` before
   ``file_format = 'FFMPEG'``.
+- Node trees: 4.x makes a material's or world's tree on ``use_nodes = True``;
+  5.0 always has one (and deprecates ``use_nodes``).
 """
 
 from __future__ import annotations
 
 import bpy
 
+from ..core.errors import ArmsAnimationError
+
+MIN_BLENDER = (4, 2, 0)  # as blender_manifest.toml's blender_version_min
 LAYERED_ACTIONS = bpy.app.version >= (4, 4, 0)
 
-ENGINES = {"WORKBENCH": "BLENDER_WORKBENCH", "CYCLES": "CYCLES", "EEVEE": "BLENDER_EEVEE"}
+
+def check_blender(version: tuple[int, ...]) -> None:
+    """Refuse a Blender older than ``MIN_BLENDER`` in one line naming both versions."""
+    if tuple(version[:3]) < MIN_BLENDER:
+        found, needed = (".".join(map(str, v[:3])) for v in (version, MIN_BLENDER))
+        raise ArmsAnimationError(f"Arms Animation needs Blender {needed} or newer; "
+                                 f"this is Blender {found}")
 
 
 def engine_id(name: str) -> str:
-    """Blender's id of a render engine named WORKBENCH, CYCLES or EEVEE."""
-    available = {item.identifier for item in
-                 bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
-    if name == "EEVEE" and "BLENDER_EEVEE_NEXT" in available:
-        return "BLENDER_EEVEE_NEXT"
-    return ENGINES[name]
+    """Blender's id of a render engine named WORKBENCH, CYCLES or EEVEE (``options.ENGINES``)."""
+    if name == "EEVEE":
+        available = {item.identifier for item in
+                     bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
+        return "BLENDER_EEVEE_NEXT" if "BLENDER_EEVEE_NEXT" in available else "BLENDER_EEVEE"
+    return {"WORKBENCH": "BLENDER_WORKBENCH", "CYCLES": "CYCLES"}[name]
+
+
+def node_tree(owner) -> bpy.types.NodeTree:
+    """A material's or world's node tree, made first where 4.x has none yet."""
+    if owner.node_tree is None:
+        owner.use_nodes = True
+    return owner.node_tree
 
 
 def channels(obj: bpy.types.Object, action: bpy.types.Action):

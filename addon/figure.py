@@ -1,9 +1,13 @@
-"""Something to render: joint spheres and segment sticks, skinned rigidly to the bones.
+"""Something to render: joints, segments, a head with a nose, hands and feet, skinned rigidly.
 
 One mesh; every vertex belongs fully to one vertex group named as a bone, and
 an Armature modifier moves it. A joint's sphere follows its own bone; the
 stick from a node to its child follows the node's bone (the child's offset is
-fixed in that bone's frame).
+fixed in that bone's frame); a hand, a foot or the nose follows the wrist,
+ankle or head bone, so the rotations of those leaf joints show.
+
+Colours tell the sides apart: the model's left (-X) is blue, its right (+X)
+orange, the midline (trunk, neck, head) light grey, the nose dark.
 """
 
 from __future__ import annotations
@@ -11,13 +15,29 @@ from __future__ import annotations
 import bpy
 import numpy as np
 
-from ..core.skeleton import INDEX, NODES, PARENTS
+from ..core.anthropometry import ANKLE_HEIGHT
+from ..core.skeleton import INDEX, NODES, PARENTS, side
+from . import compat
 from .armature import neutral_positions
 
 FIGURE_NAME = "Arms Animation Figure"
 FIGURE_KEY = "arms_animation_figure"
 JOINT, STICK, HEAD = 0.022, 0.011, 0.065  # radii, fractions of stature
-COLOUR = (1.0, 0.42, 0.04, 1.0)
+# Hand and foot lengths, fractions of stature (Winter 2009, Fig. 4.1: 0.108 and 0.152).
+HAND, FOOT = 0.108, 0.152
+# (name, colour) of the materials, in material-index order.
+MATERIALS = (
+    ("Arms Animation Midline", (0.80, 0.80, 0.78, 1.0)),
+    ("Arms Animation Left", (0.10, 0.40, 1.00, 1.0)),
+    ("Arms Animation Right", (1.00, 0.42, 0.04, 1.0)),
+    ("Arms Animation Face", (0.05, 0.05, 0.05, 1.0)),
+)
+MIDLINE, LEFT, RIGHT, FACE = range(4)
+_X, _Y, _Z = np.eye(3)
+
+
+def _colour(node: str) -> int:
+    return {1: RIGHT, -1: LEFT, 0: MIDLINE}[side(node)]
 
 
 def sphere(centre: np.ndarray, radius: float, rings: int = 8, segments: int = 12):
@@ -38,46 +58,94 @@ def sphere(centre: np.ndarray, radius: float, rings: int = 8, segments: int = 12
     return verts, faces
 
 
-def stick(start: np.ndarray, end: np.ndarray, radius: float, segments: int = 10):
-    """Vertices and faces of an open cylinder from ``start`` to ``end``."""
+def stick(start: np.ndarray, end: np.ndarray, radius: float, segments: int = 10,
+          end_radius: float | None = None):
+    """Vertices and faces of an open cylinder (a cone if ``end_radius`` is 0) along a segment."""
     axis = end - start
     axis = axis / np.linalg.norm(axis)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    helper = _X if abs(axis[0]) < 0.9 else _Y
     u = np.cross(axis, helper)
     u /= np.linalg.norm(u)
     v = np.cross(axis, u)
     phi = np.linspace(0.0, 2 * np.pi, segments, endpoint=False)
-    circle = radius * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v)
-    verts = np.vstack((start + circle, end + circle))
+    circle = np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v
+    far = radius if end_radius is None else end_radius
+    verts = np.vstack((start + radius * circle, end + far * circle))
     faces = [(j, (j + 1) % segments, segments + (j + 1) % segments, segments + j)
              for j in range(segments)]
     return verts, faces
 
 
+def box(low: np.ndarray, high: np.ndarray):
+    """Vertices and outward quads of an axis-aligned box."""
+    verts = np.array([[(low, high)[i >> k & 1][k] for k in range(3)] for i in range(8)])
+    faces = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
+    return verts, faces
+
+
+def _hand(wrist: np.ndarray, toward_midline: float, stature: float):
+    """A flat hand along +Y (the neutral forearm), thumb up: palm facing the midline.
+
+    Its flat side shows wrist flexion and twist; the thumb (on top, on the
+    forward edge) shows which way the hand has turned.
+    """
+    length, width, thick = HAND * stature, 0.05 * stature, 0.016 * stature
+    palm = box(wrist + [-thick / 2, JOINT * stature * 0.5, -width / 2],
+               wrist + [thick / 2, length, width / 2])
+    base = wrist + [0.0, 0.35 * length, width / 2]
+    thumb = stick(base, base + [toward_midline * 0.1 * length, 0.35 * length, 0.25 * length],
+                  0.007 * stature)
+    return palm, thumb
+
+
+def _foot(ankle: np.ndarray, stature: float):
+    """A box from the heel to the toes, from the floor up to the ankle joint."""
+    length, width = FOOT * stature, 0.055 * stature
+    floor = ankle[2] - ANKLE_HEIGHT * stature
+    return box(ankle + [-width / 2, -0.22 * length, floor - ankle[2]],
+               ankle + [width / 2, 0.78 * length, -0.2 * ANKLE_HEIGHT * stature])
+
+
 def _pieces(stature: float):
-    """(bone, vertices, faces) of every sphere and stick of the neutral figure."""
+    """(bone, vertices, faces, material index, smooth) of every piece of the neutral figure."""
     heads = neutral_positions(stature)
     for name in NODES:
         radius = HEAD if name == "head" else JOINT
-        yield (name, *sphere(heads[INDEX[name]], radius * stature))
+        yield (name, *sphere(heads[INDEX[name]], radius * stature), _colour(name), True)
     for name, parent in zip(NODES, PARENTS, strict=True):
         if parent is not None:
-            yield (parent, *stick(heads[INDEX[parent]], heads[INDEX[name]], STICK * stature))
+            yield (parent, *stick(heads[INDEX[parent]], heads[INDEX[name]], STICK * stature),
+                   _colour(name), True)
+    head = heads[INDEX["head"]]
+    nose = head + _Y * 0.8 * HEAD * stature
+    yield ("head", *stick(nose, nose + _Y * 0.7 * HEAD * stature, 0.35 * HEAD * stature,
+                          end_radius=0.0), FACE, False)
+    for name in ("left_wrist", "right_wrist"):
+        wrist = heads[INDEX[name]]
+        for piece in _hand(wrist, -float(np.sign(wrist[0])), stature):
+            yield (name, *piece, _colour(name), False)
+    for name in ("left_ankle", "right_ankle"):
+        yield (name, *_foot(heads[INDEX[name]], stature), _colour(name), False)
 
 
 def build_figure(armature: bpy.types.Object, stature: float) -> bpy.types.Object:
     """The figure mesh object, parented to and deformed by ``armature``."""
     verts, faces, groups = [], [], {name: [] for name in NODES}
+    colours, smooth = [], []
     count = 0
-    for bone, piece_verts, piece_faces in _pieces(stature):
+    for bone, piece_verts, piece_faces, colour, is_smooth in _pieces(stature):
         verts.append(piece_verts)
         faces += [tuple(count + i for i in face) for face in piece_faces]
+        colours += [colour] * len(piece_faces)
+        smooth += [is_smooth] * len(piece_faces)
         groups[bone] += range(count, count + len(piece_verts))
         count += len(piece_verts)
     mesh = bpy.data.meshes.new(FIGURE_NAME)
     mesh.from_pydata(np.vstack(verts).tolist(), [], faces)
-    mesh.polygons.foreach_set("use_smooth", np.ones(len(mesh.polygons), dtype=bool))
-    mesh.materials.append(material(FIGURE_NAME, COLOUR))
+    mesh.polygons.foreach_set("use_smooth", np.array(smooth, dtype=bool))
+    mesh.polygons.foreach_set("material_index", np.array(colours, dtype=np.int32))
+    for name, colour in MATERIALS:
+        mesh.materials.append(material(name, colour))
     obj = bpy.data.objects.new(FIGURE_NAME, mesh)
     obj[FIGURE_KEY] = True
     for collection in armature.users_collection:
@@ -94,9 +162,7 @@ def material(name: str, colour: tuple[float, float, float, float]) -> bpy.types.
     """A plain material of one colour, for Workbench (viewport colour) and the node engines."""
     mat = bpy.data.materials.get(name) or bpy.data.materials.new(name)
     mat.diffuse_color = colour
-    if mat.node_tree is None:
-        mat.use_nodes = True  # 4.x; 5.0 materials always have a node tree
-    shader = mat.node_tree.nodes.get("Principled BSDF")
+    shader = compat.node_tree(mat).nodes.get("Principled BSDF")
     if shader is not None:
         shader.inputs["Base Color"].default_value = colour
         shader.inputs["Roughness"].default_value = 0.6

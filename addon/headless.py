@@ -13,8 +13,7 @@ import sys
 from pathlib import Path
 
 from ..core.errors import ArmsAnimationError
-
-ENGINES = ("WORKBENCH", "CYCLES", "EEVEE")
+from .options import CONTAINERS, DEFAULT_VIEW, ENGINES, RESOLUTION, VIEWS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -22,20 +21,47 @@ class _Parser(argparse.ArgumentParser):
         raise ArmsAnimationError(message)
 
 
-def parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="render_frames.py", description="Render the model's animation headless.")
+def add_options(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """The render options, shared by ``render_frames.py`` and ``arms-animation render``."""
     p.add_argument("--motion", default="bending",
                    help="bending, lifting or the path of a motion file (default bending)")
-    p.add_argument("--frames", help="frames to render: 1,67,108 or 1-125 (default all)")
-    p.add_argument("--out", help="directory for one PNG per frame (default out/)")
+    p.add_argument("--frames", help="frames to render: 1,67,108 or 1-125 (default all); with "
+                   "--video, one range a-b")
+    p.add_argument("--out", help="directory for one PNG per frame, named MOTION_FRAME.png "
+                   "(e.g. bending_0067.png); default out/ when neither --video nor --save "
+                   "is given")
     p.add_argument("--engine", default="WORKBENCH", type=str.upper, choices=ENGINES)
-    p.add_argument("--resolution", default="640x480", help="WIDTHxHEIGHT (default 640x480)")
-    p.add_argument("--video", help="also render the whole animation to this H.264 .mp4 file")
+    p.add_argument("--resolution", default="{}x{}".format(*RESOLUTION),
+                   help="WIDTHxHEIGHT (default {}x{})".format(*RESOLUTION))
+    p.add_argument("--view", default=DEFAULT_VIEW, choices=tuple(VIEWS),
+                   help=f"where the camera looks from (default {DEFAULT_VIEW})")
+    p.add_argument("--video", help="also render the frames to this H.264 video file; the "
+                   f"extension picks the container ({', '.join(CONTAINERS)})")
     p.add_argument("--save", help="also save the scene to this .blend file")
-    p.add_argument("--stature", type=float, help="body height in metres (default 1.75)")
+    p.add_argument("--stature", type=float,
+                   help="body height in metres (default: the motion file's, else 1.75)")
     p.add_argument("--clamp", action="store_true",
                    help="clamp keys outside the anatomical range instead of refusing")
     return p
+
+
+def parser() -> argparse.ArgumentParser:
+    return add_options(_Parser(prog="render_frames.py",
+                               description="Render the model's animation headless."))
+
+
+def require_blender() -> None:
+    """Refuse, in one line, a Python without ``bpy`` or a Blender older than 4.2."""
+    try:
+        import bpy
+    except ImportError:
+        raise ArmsAnimationError(
+            "rendering needs Blender: run the script inside Blender (blender -b -P ...) or "
+            "install the bpy module (pip install 'arms-animation[blender]', Python 3.11)"
+        ) from None
+    from .compat import check_blender
+
+    check_blender(bpy.app.version)
 
 
 def parse_resolution(text: str) -> tuple[int, int]:
@@ -75,77 +101,94 @@ def _source(motion: str) -> str:
     return motion
 
 
-def _file_target(path: str, option: str) -> Path:
-    from .render import writable_dir
-
-    target = Path(path).expanduser().absolute()
-    if target.is_dir():
-        raise ArmsAnimationError(f"{option}: {target} is a directory")
-    writable_dir(target.parent)
-    return target
-
-
 def _stem(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]+", "_", name).strip("_") or "motion"
 
 
 def main(argv: list[str]) -> int:
     """Run the script with ``argv`` (the options only); returns the exit status."""
+    from ..cli import hint
+
     try:
-        plan = _plan(argv)
+        require_blender()
+        plan = make_plan(parser().parse_args(argv))
     except ArmsAnimationError as error:
-        print(f"error: {error}", file=sys.stderr)
+        print(f"error: {hint(error)}", file=sys.stderr)
         return 2
     try:
-        _run(*plan)
-    except (ArmsAnimationError, OSError, RuntimeError) as error:
+        run_plan(plan)
+    except ArmsAnimationError as error:
+        print(f"error: {hint(error)}", file=sys.stderr)
+        return 1
+    except (OSError, RuntimeError) as error:
         print(f"error: {error}".splitlines()[0], file=sys.stderr)
         return 1
     return 0
 
 
-def _plan(argv: list[str]):
+def make_plan(options: argparse.Namespace) -> dict:
+    """Check every option and build the animation: nothing is written yet."""
+    from ..core.paths import check_output_dir, check_output_file
     from ..core.pipeline import build
-    from .render import writable_dir
 
-    options = parser().parse_args(argv)
     resolution = parse_resolution(options.resolution)
     source = _source(options.motion)
     animation = build(source, stature=options.stature, clamp=options.clamp)
     frames = parse_frames(options.frames, animation.frames)
     if options.out is None and options.video is None and options.save is None:
         options.out = "out"
-    out = writable_dir(options.out) if options.out is not None else None
-    video = _file_target(options.video, "--video") if options.video else None
-    if video is not None and (resolution[0] % 2 or resolution[1] % 2):
-        raise ArmsAnimationError("--video: H.264 needs an even width and height")
-    save = _file_target(options.save, "--save") if options.save else None
-    return options, animation, frames, resolution, out, video, save
+    plan = {"options": options, "animation": animation, "frames": frames,
+            "resolution": resolution, "video": None, "save": None, "out": None,
+            "video_range": (1, animation.frames)}
+    if options.out is not None:
+        plan["out"] = check_output_dir(options.out, option="out")
+    if options.video is not None:
+        plan["video"] = check_output_file(options.video, tuple(CONTAINERS), option="video")
+        if resolution[0] % 2 or resolution[1] % 2:
+            raise ArmsAnimationError("--video: H.264 needs an even width and height")
+        if frames != list(range(frames[0], frames[-1] + 1)):
+            raise ArmsAnimationError("--video: give --frames as one range a-b (a video "
+                                     "cannot skip frames)")
+        plan["video_range"] = (frames[0], frames[-1])
+    if options.save is not None:
+        plan["save"] = check_output_file(options.save, (".blend",), option="save")
+    return plan
 
 
-def _run(options, animation, frames, resolution, out, video, save) -> None:
+def run_plan(plan: dict) -> None:
+    """Build the scene in Blender and write what the plan says, saying where."""
     import bpy
 
     from .build import apply_animation, create_model
     from .render import configure, render_frames, render_video
+    from .stage import reframe
 
+    options, animation = plan["options"], plan["animation"]
     for warning in animation.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
-    scene.render.resolution_x, scene.render.resolution_y = resolution
+    scene.render.resolution_x, scene.render.resolution_y = plan["resolution"]
     create_model(scene, animation.stature)
     apply_animation(scene, animation)  # the one the checks already built
-    configure(scene, options.engine, resolution)
+    configure(scene, options.engine, plan["resolution"])
+    reframe(scene, options.view)
     stem = _stem(animation.name)
-    if out is not None:
+    if plan["out"] is not None:
         def progress(k: int, n: int, path: Path) -> None:
             print(f"frame {k} of {n}: {path}", flush=True)
 
-        render_frames(scene, frames, out, stem, progress)
-    if video is not None:
-        print(f"video: {render_video(scene, video)}", flush=True)
-    if save is not None:
+        render_frames(scene, plan["frames"], plan["out"], stem, progress)
+    if plan["video"] is not None:
+        whole = scene.frame_start, scene.frame_end
+        scene.frame_start, scene.frame_end = plan["video_range"]
+        try:
+            path = render_video(scene, plan["video"])
+        finally:
+            scene.frame_start, scene.frame_end = whole
+        first, last = plan["video_range"]
+        print(f"video: {path} (frames {first}-{last})", flush=True)
+    if plan["save"] is not None:
         scene.render.filepath = f"//{stem}_####"
-        bpy.ops.wm.save_as_mainfile(filepath=str(save), check_existing=False)
-        print(f"saved: {save}", flush=True)
+        bpy.ops.wm.save_as_mainfile(filepath=str(plan["save"]), check_existing=False)
+        print(f"saved: {plan['save']}", flush=True)

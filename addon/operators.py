@@ -4,7 +4,13 @@ import bpy
 from bpy.props import BoolProperty, StringProperty
 from bpy_extras.io_utils import ExportHelper
 
-from .properties import clamp_property, filepath_property, motion_property, stature_property
+from .properties import (
+    clamp_property,
+    filepath_property,
+    motion_property,
+    quick_property,
+    stature_property,
+)
 
 
 def _in_mode(context, modes=("OBJECT", "POSE")) -> bool:
@@ -52,7 +58,8 @@ class _Guarded:
 
 
 class ARMS_ANIMATION_OT_create_model(_Guarded, bpy.types.Operator):
-    """Build the 15-bone model (armature, figure, camera, light, ground) for a stature"""
+    """Build the 15-bone model (armature, figure, camera, light, ground) for a stature, beside
+    what the scene already holds; the add-on's camera becomes the scene camera"""
 
     bl_idname = "arms_animation.create_model"
     bl_label = "Create Model"
@@ -65,8 +72,10 @@ class ARMS_ANIMATION_OT_create_model(_Guarded, bpy.types.Operator):
 
     def run(self, context):
         from .build import create_model
+        from .stage import reframe
 
         create_model(context.scene, self.stature)
+        reframe(context.scene, context.scene.arms_animation.view)
         self.report({"INFO"}, f"model created for a stature of {self.stature:.3f} m")
         return {"FINISHED"}
 
@@ -127,18 +136,20 @@ class ARMS_ANIMATION_OT_export_c3d(_Guarded, bpy.types.Operator, ExportHelper):
 
 
 class ARMS_ANIMATION_OT_render(_Guarded, bpy.types.Operator):
-    """Render the current frame, or the animation, to the scene's output path"""
+    """Render the current frame, or the animation, to the scene's output path: a quick
+    Workbench preview, or with the scene's own render settings"""
 
     bl_idname = "arms_animation.render"
     bl_label = "Render"
 
     animation: BoolProperty(name="Animation", default=False,
                             description="Render every frame instead of the current one")
+    quick: quick_property()
 
     def run(self, context):
         from .render import render_output
 
-        path = render_output(context.scene, self.animation)
+        path = render_output(context.scene, self.animation, self.quick)
         self.report({"INFO"}, f"rendered to {path}")
         return {"FINISHED"}
 

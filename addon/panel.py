@@ -39,7 +39,14 @@ class VIEW3D_PT_arms_animation(bpy.types.Panel):
         column = layout.column()
         column.enabled = model is not None
         column.operator("arms_animation.export_c3d", icon="EXPORT")
-        row = column.row(align=True)
-        row.operator("arms_animation.render", text="Render Frame", icon="RENDER_STILL")
-        row.operator("arms_animation.render", text="Render Animation",
-                     icon="RENDER_ANIMATION").animation = True
+
+        box = layout.box()
+        box.enabled = model is not None
+        box.prop(settings, "view")
+        box.prop(settings, "quick")
+        row = box.row(align=True)
+        still = row.operator("arms_animation.render", text="Render Frame", icon="RENDER_STILL")
+        still.quick = settings.quick
+        movie = row.operator("arms_animation.render", text="Render Animation",
+                             icon="RENDER_ANIMATION")
+        movie.animation, movie.quick = True, settings.quick

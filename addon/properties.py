@@ -3,16 +3,22 @@
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
 
+from ..core.anthropometry import DEFAULT_STATURE, MAX_STATURE, MIN_STATURE
+from .options import DEFAULT_VIEW, RESOLUTION, VIEWS
+
 MOTIONS = (
     ("BENDING", "Bending", "The paper's elbow-bending animation"),
     ("LIFTING", "Lifting", "The paper's arm-lifting animation"),
     ("FILE", "Motion file", "Your own motion file (TOML; see docs/motion-format.md)"),
 )
+VIEW_ITEMS = tuple((name, name.replace("-", " ").capitalize(), f"Look at the figure from the "
+                    f"{name.replace('-', ' ')}") for name in VIEWS)
 
 
 def stature_property() -> FloatProperty:
     return FloatProperty(name="Stature", description="Body height the segment lengths follow",
-                         default=1.75, min=0.5, max=2.75, unit="LENGTH", precision=3)
+                         default=DEFAULT_STATURE, min=MIN_STATURE, max=MAX_STATURE,
+                         unit="LENGTH", precision=3)
 
 
 def motion_property() -> EnumProperty:
@@ -29,8 +35,23 @@ def clamp_property() -> BoolProperty:
                         description="Clamp keys outside the anatomical range instead of refusing")
 
 
+def quick_property() -> BoolProperty:
+    return BoolProperty(name="Quick Preview", default=True,
+                        description=f"Render with Workbench at {RESOLUTION[0]}x{RESOLUTION[1]} "
+                                    "(seconds); off: the scene's own engine and resolution")
+
+
+def _aim_camera(settings, context) -> None:
+    from .stage import reframe
+
+    reframe(context.scene, settings.view)
+
+
 class ArmsAnimationSettings(bpy.types.PropertyGroup):
     stature: stature_property()
     motion: motion_property()
     filepath: filepath_property()
     clamp: clamp_property()
+    view: EnumProperty(name="View", items=VIEW_ITEMS, default=DEFAULT_VIEW, update=_aim_camera,
+                       description="Where the add-on's camera looks from")
+    quick: quick_property()

@@ -5,24 +5,25 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 import bpy
 
 from ..core.errors import ArmsAnimationError
-from ..core.paths import check_writable
+from ..core.paths import check_output_dir
 from . import compat
+from .options import CONTAINERS, ENGINES, RESOLUTION
 from .stage import reframe
-
-ENGINES = tuple(compat.ENGINES)  # WORKBENCH, CYCLES, EEVEE
 
 
 def configure(scene: bpy.types.Scene, engine: str = "WORKBENCH",
               resolution: tuple[int, int] | None = None) -> None:
-    """Engine (WORKBENCH, CYCLES or EEVEE), resolution at 100 %, an opaque background."""
-    if engine not in compat.ENGINES:
-        raise ArmsAnimationError(f"unknown engine {engine!r} (expected {', '.join(ENGINES)})")
+    """Engine (WORKBENCH, CYCLES or EEVEE), resolution at 100 %, plain opaque colours."""
+    if engine not in ENGINES:
+        raise ArmsAnimationError(f"unknown engine {engine!r} (expected {', '.join(ENGINES)})",
+                                 option="engine")
     scene.render.engine = compat.engine_id(engine)
     if engine == "CYCLES":
         scene.cycles.samples = min(scene.cycles.samples, 64)
@@ -32,18 +33,41 @@ def configure(scene: bpy.types.Scene, engine: str = "WORKBENCH",
         scene.render.resolution_percentage = 100
         reframe(scene)
     scene.render.film_transparent = False
+    shading = scene.display.shading  # Workbench: the materials' own colours, studio light
+    shading.light, shading.color_type = "STUDIO", "MATERIAL"
+    scene.view_settings.view_transform = "Standard"  # plain colours, not AgX/Filmic's
 
 
-def writable_dir(path: str | Path) -> Path:
-    """``path`` as a directory we may write into (it need not exist yet), else an error."""
-    path = Path(path).expanduser().absolute()
-    probe = path
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise ArmsAnimationError(f"{path}: {probe} is not a directory")
-    check_writable(probe, path)
-    return path
+_PREVIEW_SETTINGS = (
+    ("render", ("engine", "resolution_x", "resolution_y", "resolution_percentage",
+                "film_transparent")),
+    ("display.shading", ("light", "color_type")),
+    ("view_settings", ("view_transform", "look")),
+)
+
+
+def _owner(scene: bpy.types.Scene, path: str):
+    owner = scene
+    for name in path.split("."):
+        owner = getattr(owner, name)
+    return owner
+
+
+@contextmanager
+def preview(scene: bpy.types.Scene) -> Iterator[None]:
+    """A quick Workbench render at the add-on's resolution; the scene's settings come back."""
+    saved = [(path, name, getattr(_owner(scene, path), name))
+             for path, names in _PREVIEW_SETTINGS for name in names]
+    configure(scene, "WORKBENCH", RESOLUTION)
+    try:
+        yield
+    finally:
+        for path, name, value in saved:
+            try:
+                setattr(_owner(scene, path), name, value)
+            except (TypeError, ValueError):  # a look the view transform no longer offers
+                pass
+        reframe(scene)
 
 
 def render_still(scene: bpy.types.Scene, frame: int, path: str | Path) -> Path:
@@ -78,13 +102,18 @@ def render_frames(scene: bpy.types.Scene, frames: Iterable[int], out_dir: str | 
 
 
 def render_video(scene: bpy.types.Scene, path: str | Path) -> Path:
-    """The scene's whole frame range as an H.264 MP4 at ``path``."""
+    """The scene's frame range as H.264 video at ``path``; the extension picks the container."""
     path = Path(path).absolute()
+    container = CONTAINERS.get(path.suffix.lower())
+    if container is None:
+        raise ArmsAnimationError(f"{path}: a video file name must end in "
+                                 f"{', '.join(CONTAINERS)}", option="video")
     if scene.render.resolution_x % 2 or scene.render.resolution_y % 2:
-        raise ArmsAnimationError("H.264 video needs an even width and height")
+        raise ArmsAnimationError("H.264 video needs an even width and height",
+                                 option="resolution")
     settings = scene.render
     compat.use_video_output(settings.image_settings)
-    settings.ffmpeg.format = "MPEG4"
+    settings.ffmpeg.format = container
     settings.ffmpeg.codec = "H264"
     settings.ffmpeg.constant_rate_factor = "MEDIUM"
     settings.ffmpeg.audio_codec = "NONE"
@@ -105,8 +134,12 @@ def render_video(scene: bpy.types.Scene, path: str | Path) -> Path:
     return path
 
 
-def render_output(scene: bpy.types.Scene, animation: bool = False) -> str:
-    """Render the current frame (or the frame range) to the scene's output path."""
+def render_output(scene: bpy.types.Scene, animation: bool = False, quick: bool = True) -> str:
+    """Render the current frame (or the frame range) to the scene's output path.
+
+    ``quick``: a Workbench preview at the add-on's resolution (``preview``);
+    otherwise the scene's own engine and resolution.
+    """
     if scene.camera is None:
         raise ArmsAnimationError("the scene has no camera: create the model first")
     settings = scene.render
@@ -118,14 +151,15 @@ def render_output(scene: bpy.types.Scene, animation: bool = False) -> str:
     else:
         target = bpy.path.abspath(settings.frame_path(frame=scene.frame_current))
     folder = Path(target) if target.endswith(("/", os.sep)) else Path(target).parent
-    writable_dir(folder)
+    check_output_dir(folder)
     previous = settings.filepath
     if not animation:
         settings.filepath = target  # a still is written to the path as it stands
     try:
-        with bpy.context.temp_override(scene=scene):
+        with preview(scene) if quick else nullcontext(), bpy.context.temp_override(scene=scene):
             bpy.ops.render.render(animation=animation, write_still=not animation,
                                   scene=scene.name)
     finally:
         settings.filepath = previous
     return target
+

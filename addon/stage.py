@@ -1,4 +1,13 @@
-"""Camera, light, ground and world, so a headless render shows the figure with no manual step."""
+"""Camera, light, ground and world, so a render shows the figure with no manual step.
+
+In a scene of the user's own (Blender's startup scene: a cube at the 3D
+cursor) the model stands at the 3D cursor, moved along +X, the model's right,
+just past every renderable object that reaches that far; the add-on's camera
+becomes the scene camera and always looks from the +X side of the figure's
+left edge (``VIEWS``), so nothing of the user's, all of it on the -X side, can
+stand between the camera and the figure. Nothing of the user's is deleted or
+changed except ``scene.camera``; a scene without a world gets a dark one.
+"""
 
 from __future__ import annotations
 
@@ -6,16 +15,23 @@ import math
 
 import bpy
 import numpy as np
-from mathutils import Vector
+from mathutils import Matrix, Vector
 
 from ..core.anthropometry import ANKLE_HEIGHT
+from . import compat
 from .figure import HEAD, material
+from .options import DEFAULT_VIEW, VIEWS
 
 STAGE_KEY = "arms_animation_stage"  # custom property: camera, light or ground
 BACKGROUND = (0.01, 0.012, 0.02)
 GROUND_COLOUR = (0.35, 0.36, 0.38, 1.0)
 BOX_KEY = "arms_animation_box"  # on the camera: the box it frames, low then high
-VIEW = Vector((1.0, 0.9, 0.35)).normalized()  # from the figure's front right, a little above
+VIEW_KEY = "arms_animation_view"  # on the camera: the name of its view
+# How far a limb can reach from the root sideways, as a fraction of stature (half the
+# shoulder width, arm, forearm and hand: 0.13 + 0.186 + 0.146 + 0.108), with a margin.
+REACH = 0.65
+RENDERABLE = {"MESH", "CURVE", "CURVES", "SURFACE", "META", "FONT", "VOLUME", "POINTCLOUD",
+              "GPENCIL", "GREASEPENCIL"}
 
 
 def _stage_object(scene: bpy.types.Scene, role: str, make) -> bpy.types.Object:
@@ -32,14 +48,41 @@ def stage_objects(scene: bpy.types.Scene) -> list[bpy.types.Object]:
     return [obj for obj in scene.objects if STAGE_KEY in obj]
 
 
-def build_stage(scene: bpy.types.Scene, positions: np.ndarray, stature: float) -> None:
-    """Frame the camera on every frame of ``positions`` (F, 15, 3) metres; light, ground, world."""
+def place_model(scene: bpy.types.Scene, model: bpy.types.Object, stature: float) -> None:
+    """Stand ``model`` at the 3D cursor, moved along +X clear of the user's renderable objects."""
+    ours = {model, *model.children}
+    x = [corner[0] for obj in scene.objects
+         if obj.type in RENDERABLE and obj not in ours and STAGE_KEY not in obj
+         and not obj.hide_render
+         for corner in (obj.matrix_world @ Vector(c) for c in obj.bound_box)]
+    cursor = scene.cursor.location
+    clear = max(x) + REACH * stature if x else cursor.x
+    model.location = (max(cursor.x, clear), cursor.y, cursor.z)
+    model.rotation_mode = "QUATERNION"
+    model.rotation_quaternion = (1.0, 0.0, 0.0, 0.0)
+    model.scale = (1.0, 1.0, 1.0)
+
+
+def world_positions(model: bpy.types.Object, positions: np.ndarray) -> np.ndarray:
+    """(..., 3) positions in the armature's space to world coordinates."""
+    world = np.array(model.matrix_world)
+    return positions @ world[:3, :3].T + world[:3, 3]
+
+
+def build_stage(scene: bpy.types.Scene, positions: np.ndarray, stature: float,
+                view: str | None = None) -> None:
+    """Frame the camera on every frame of ``positions`` (F, 15, 3) world metres; light, ground.
+
+    ``view`` is a name of ``VIEWS``; None keeps the camera's view (three-quarter at first).
+    """
     low = positions.reshape(-1, 3).min(axis=0) - HEAD * stature
     high = positions.reshape(-1, 3).max(axis=0) + HEAD * stature
+    low[2] = min(low[2], float(positions[..., 2].min()) - ANKLE_HEIGHT * stature)  # the feet
     camera = _stage_object(scene, "camera", lambda: bpy.data.cameras.new("Arms Animation Camera"))
     scene.camera = camera
     camera[BOX_KEY] = [*low.tolist(), *high.tolist()]
-    frame_camera(scene, camera, low, high)
+    camera[VIEW_KEY] = check_view(view or camera.get(VIEW_KEY, DEFAULT_VIEW))
+    frame_camera(scene, camera, low, high, camera[VIEW_KEY])
     sun = _stage_object(scene, "light", lambda: bpy.data.lights.new("Arms Animation Light", "SUN"))
     sun.data.energy = 3.0
     sun.rotation_euler = (math.radians(40), math.radians(10), math.radians(30))
@@ -52,23 +95,42 @@ def build_stage(scene: bpy.types.Scene, positions: np.ndarray, stature: float) -
     ground.scale = (size, size, 1.0)
     if not ground.data.materials:
         ground.data.materials.append(material("Arms Animation Ground", GROUND_COLOUR))
-    _world(scene)
-    shading = scene.display.shading
-    shading.light, shading.color_type = "STUDIO", "MATERIAL"
-    scene.view_settings.view_transform = "Standard"  # plain colours, not AgX/Filmic's
+    if scene.world is None:
+        _world(scene)
 
 
-def reframe(scene: bpy.types.Scene) -> None:
-    """Frame the stage camera again (after a change of resolution), if there is one."""
+def check_view(view: str) -> str:
+    from ..core.errors import ArmsAnimationError
+
+    if view not in VIEWS:
+        raise ArmsAnimationError(f"unknown view {view!r} (expected {', '.join(VIEWS)})",
+                                 option="view")
+    return view
+
+
+def reframe(scene: bpy.types.Scene, view: str | None = None) -> None:
+    """Frame the stage camera again (a new resolution, or ``view``), if there is one."""
     for obj in stage_objects(scene):
         if obj.get(STAGE_KEY) == "camera" and BOX_KEY in obj:
+            if view is not None:
+                obj[VIEW_KEY] = check_view(view)
             box = np.array(obj[BOX_KEY], dtype=float)
-            frame_camera(scene, obj, box[:3], box[3:])
+            frame_camera(scene, obj, box[:3], box[3:], obj.get(VIEW_KEY, DEFAULT_VIEW))
+
+
+def _rotation(view: str) -> np.ndarray:
+    """Camera axes (columns: right, up, backward) looking along -``VIEWS[view]``."""
+    back = np.array(VIEWS[view]) / np.linalg.norm(VIEWS[view])
+    up_hint = np.array([0.0, 1.0, 0.0]) if view == "top" else np.array([0.0, 0.0, 1.0])
+    right = np.cross(up_hint, back)
+    right /= np.linalg.norm(right)
+    return np.column_stack((right, np.cross(back, right), back))
 
 
 def frame_camera(scene: bpy.types.Scene, camera: bpy.types.Object,
-                 low: np.ndarray, high: np.ndarray, margin: float = 1.08) -> None:
-    """Aim ``camera`` along VIEW so the box ``low``..``high`` fits the scene's frame."""
+                 low: np.ndarray, high: np.ndarray, view: str = DEFAULT_VIEW,
+                 margin: float = 1.08) -> None:
+    """Aim ``camera`` from ``view`` so the box ``low``..``high`` fits the scene's frame."""
     render = scene.render
     width = render.resolution_x * render.pixel_aspect_x
     height = render.resolution_y * render.pixel_aspect_y
@@ -76,17 +138,16 @@ def frame_camera(scene: bpy.types.Scene, camera: bpy.types.Object,
     wide = math.tan(camera.data.angle / 2)
     narrow = wide * min(width, height) / max(width, height)
     tan_x, tan_y = (wide, narrow) if width >= height else (narrow, wide)
-    rotation = (-VIEW).to_track_quat("-Z", "Y")
-    axes = np.array(rotation.to_matrix())  # columns: camera right, up, backward
+    axes = _rotation(view)
     centre = (low + high) / 2
     corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
                         for z in (low[2], high[2])]) - centre
     right, up, back = (corners @ axes).T  # back: how far a corner sits toward the camera
     distance = margin * float(np.max(np.maximum(np.abs(right) / tan_x, np.abs(up) / tan_y))
                               ) + float(back.max())
-    camera.location = Vector(centre.tolist()) + VIEW * distance
+    camera.location = (centre + axes[:, 2] * distance).tolist()
     camera.rotation_mode = "QUATERNION"
-    camera.rotation_quaternion = rotation
+    camera.rotation_quaternion = Matrix(axes.tolist()).to_quaternion()
     radius = float(np.linalg.norm(high - low)) / 2
     camera.data.clip_start = max(0.01, (distance - radius) / 10)
     camera.data.clip_end = distance + 10 * radius
@@ -103,9 +164,7 @@ def _world(scene: bpy.types.Scene) -> None:
     world = scene.world or bpy.data.worlds.new("Arms Animation World")
     scene.world = world
     world.color = BACKGROUND  # Workbench and the viewport
-    if world.node_tree is None:
-        world.use_nodes = True  # 4.x; 5.0 worlds always have a node tree
-    background = world.node_tree.nodes.get("Background")
+    background = compat.node_tree(world).nodes.get("Background")
     if background is not None:
         background.inputs["Color"].default_value = (*BACKGROUND, 1.0)
         background.inputs["Strength"].default_value = 1.0

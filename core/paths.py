@@ -38,3 +38,40 @@ def check_writable(folder: Path, target: str | os.PathLike) -> None:
         raise ArmsAnimationError(
             f"{target}: the output directory {folder} is not writable ({error.strerror})"
         ) from None
+
+
+def check_output_dir(path: str | os.PathLike, *, option: str | None = None) -> Path:
+    """``path`` (absolute) as a directory we may write into; it need not exist yet.
+
+    Missing directories are made later, by whoever writes; here the nearest
+    existing ancestor must be a directory we can create files in.
+    """
+    target = Path(path).expanduser().absolute()
+    probe = target
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ArmsAnimationError(f"{target}: {probe} is not a directory", option=option)
+    try:
+        check_writable(probe, target)
+    except ArmsAnimationError as error:
+        raise ArmsAnimationError(str(error), option=option) from None
+    return target
+
+
+def check_output_file(path: str | os.PathLike, suffixes: tuple[str, ...], *,
+                      option: str | None = None) -> Path:
+    """``path`` (absolute) as a file we may write, named with one of ``suffixes``.
+
+    Its directory need not exist yet (see ``check_output_dir``).
+    """
+    target = Path(path).expanduser().absolute()
+    if target.suffix.lower() not in suffixes:
+        raise ArmsAnimationError(f"{target}: the file name must end in {' or '.join(suffixes)}",
+                                 option=option)
+    if target.is_dir():
+        raise ArmsAnimationError(f"{target}: is a directory", option=option)
+    check_output_dir(target.parent, option=option)
+    if target.exists() and not os.access(target, os.W_OK):
+        raise ArmsAnimationError(f"{target}: the existing file is not writable", option=option)
+    return target

@@ -8,12 +8,18 @@ otherwise the same tool (``blender_ext.py``) inside the installed ``bpy`` packag
 this Python. The ezc3d wheels named in ``blender_manifest.toml`` are fetched first into
 ``./wheels/`` with ``pip download`` (only files not already there, so a second build needs
 no network).
+
+The zip holds what the repository tracks (``git ls-files``) and those wheels, nothing
+else: the tracked files are copied to a temporary directory and the zip is built from
+there, so a stray file in the working tree (a ``bending.c3d`` from the README's first
+example) never gets in. Modified tracked files go in as they are in the working tree.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib.util
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -91,8 +97,35 @@ def tag_args(blender: str | None) -> list[str]:
     return [] if blender else ["--valid-tags", str(bpy_extension_tool()[1])]
 
 
+def tracked_files(root: Path = ROOT) -> list[str]:
+    """The repository's tracked files that exist in the working tree, relative to ``root``."""
+    try:
+        proc = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True,
+                              text=True, timeout=60)
+    except OSError as error:
+        raise BuildError(f"cannot run git to list the tracked files ({error.strerror})") from None
+    if proc.returncode != 0:
+        raise BuildError(f"{root} is not a git checkout: the zip holds only tracked files")
+    return [name for name in proc.stdout.split("\0") if name and (root / name).is_file()]
+
+
+def stage_source(target: Path, wheels: list[str], root: Path = ROOT) -> None:
+    """Copy the tracked files and the manifest's wheels from ``root`` into ``target``."""
+    for name in [*tracked_files(root), *(w.removeprefix("./") for w in wheels)]:
+        (target / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / name, target / name)
+
+
+def check_blender_path(blender: str | None) -> None:
+    if blender and shutil.which(blender) is None:
+        raise BuildError(f"--blender: {blender} is not an executable Blender")
+
+
 def run_tool(cmd: list[str]) -> None:
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    except OSError as error:
+        raise BuildError(f"cannot run {cmd[0]} ({error.strerror})") from None
     if proc.returncode != 0:
         lines = (proc.stderr.strip() or proc.stdout.strip()).splitlines()
         detail = lines[-1] if lines else f"exit status {proc.returncode}"
@@ -104,6 +137,7 @@ def build(
     output_dir: Path, blender: str | None = None, split_platforms: bool = False
 ) -> list[Path]:
     """Fetch the wheels, build the zip(s) into ``output_dir``, validate them, return their paths."""
+    check_blender_path(blender)
     manifest = read_manifest()
     fetch_wheels(manifest.get("wheels", []))
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -113,8 +147,10 @@ def build(
     else:
         zips = [output_dir / f"{stem}.zip"]
     tool = extension_command(blender)
-    cmd = [*tool, "build", "--source-dir", str(ROOT), "--output-dir", str(output_dir)]
-    run_tool(cmd + tag_args(blender) + (["--split-platforms"] if split_platforms else []))
+    with tempfile.TemporaryDirectory(prefix="arms-animation-source-") as source:
+        stage_source(Path(source), manifest.get("wheels", []))
+        cmd = [*tool, "build", "--source-dir", source, "--output-dir", str(output_dir)]
+        run_tool(cmd + tag_args(blender) + (["--split-platforms"] if split_platforms else []))
     for zip_path in zips:
         if not zip_path.is_file():
             raise BuildError(f"the build did not make {zip_path}")

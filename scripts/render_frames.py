@@ -4,9 +4,11 @@
     python scripts/render_frames.py --motion lifting --video lifting.mp4   # with the bpy module
 
 Options: --motion bending|lifting|FILE, --frames 1,67,108|1-125, --out DIR,
---engine WORKBENCH|CYCLES|EEVEE, --resolution 640x480, --video FILE.mp4,
---save FILE.blend, --stature METRES, --clamp. Bad input: one ``error:`` line,
-exit status 2, nothing written.
+--engine WORKBENCH|CYCLES|EEVEE, --resolution 640x480,
+--view front|side|three-quarter|top, --video FILE.mp4|.mkv|.avi,
+--save FILE.blend, --stature METRES, --clamp (``arms-animation render`` takes the
+same). Bad input, or a Blender older than 4.2: one ``error:`` line, exit
+status 2, nothing written.
 """
 
 import importlib.util
@@ -38,9 +40,26 @@ def _options(argv: list[str]) -> list[str]:
     return []  # inside Blender, without "--": its own arguments are not ours
 
 
+def _check_blender() -> None:
+    """Before the rest of the package loads: an old Blender's Python may not even parse it."""
+    try:
+        import bpy
+    except ImportError:
+        return  # headless.main says what to install
+    from arms_animation.addon.compat import check_blender  # parses on old Pythons too
+    from arms_animation.core.errors import ArmsAnimationError
+
+    try:
+        check_blender(bpy.app.version)
+    except ArmsAnimationError as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2)
+
+
 if __name__ == "__main__":
     try:
         _import_package()
+        _check_blender()
         from arms_animation.addon.headless import main
     except ImportError as error:
         print(f"error: cannot import arms_animation ({error}); "
