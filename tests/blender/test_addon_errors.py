@@ -6,7 +6,6 @@ carrying the report's text; in the UI the same text is the status-bar message.
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
@@ -80,11 +79,14 @@ def test_an_unwritable_export_path(model, tmp_path):
     bpy.ops.arms_animation.animate(motion="BENDING")
     blocker = tmp_path / "a_file"
     blocker.write_text("not a directory")
-    refused(".", bpy.ops.arms_animation.export_c3d, filepath=str(blocker / "out.c3d"))
-    refused(".", bpy.ops.arms_animation.export_c3d, filepath=str(tmp_path / "nowhere" / "x.c3d"))
+    refused("output directory .*a_file", bpy.ops.arms_animation.export_c3d,
+            filepath=str(blocker / "out.c3d"))
+    refused("output directory .*nowhere does not exist", bpy.ops.arms_animation.export_c3d,
+            filepath=str(tmp_path / "nowhere" / "x.c3d"))
     existing = tmp_path / "keep.c3d"
     existing.mkdir()
-    refused(".", bpy.ops.arms_animation.export_c3d, filepath=str(existing))
+    refused("keep.c3d: is a directory", bpy.ops.arms_animation.export_c3d,
+            filepath=str(existing))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file", "keep.c3d"]
     assert blocker.read_text() == "not a directory"
     # Blender carries on: the same session still exports.
@@ -92,6 +94,7 @@ def test_an_unwritable_export_path(model, tmp_path):
 
 
 def test_bad_stature(scene):
+    frame_end = scene.frame_end
     with pytest.raises(TypeError):  # out of the property's range is refused by Blender itself
         bpy.ops.arms_animation.create_model(stature="tall")
     from arms_animation.addon.build import create_model
@@ -100,4 +103,4 @@ def test_bad_stature(scene):
     with pytest.raises(ArmsAnimationError, match="plausible stature"):
         create_model(scene, 9.0)
     assert len(bpy.data.objects) == 0
-    assert np.isfinite(scene.frame_end)
+    assert scene.frame_end == frame_end

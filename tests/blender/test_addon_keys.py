@@ -97,19 +97,22 @@ def test_a_motion_file_sets_a_non_integer_rate(model, tmp_path):
 
 def test_register_twice_after_unregister(scene):
     import arms_animation
-    from arms_animation.addon.operators import menu_export
 
-    def export_menu():
-        return bpy.types.TOPBAR_MT_file_export._dyn_ui_initialize()
+    def export_entries() -> int:
+        """How many times File > Export, as Blender draws it, offers the add-on's exporter."""
+        log: list = []
+        menu = type("Menu", (), {"layout": _Layout(log, strict=False)})()
+        bpy.types.TOPBAR_MT_file_export.draw(menu, bpy.context)
+        return log.count("arms_animation.export_c3d")
 
-    assert export_menu().count(menu_export) == 1
+    assert export_entries() == 1
     arms_animation.unregister()
     assert not hasattr(bpy.types.Scene, "arms_animation")
     assert not hasattr(bpy.types, "VIEW3D_PT_arms_animation")
     assert "ARMS_ANIMATION_OT_animate" not in dir(bpy.types)
-    assert menu_export not in export_menu()
+    assert export_entries() == 0
     arms_animation.register()
-    assert export_menu().count(menu_export) == 1
+    assert export_entries() == 1
     assert scene.arms_animation.motion == "BENDING"
     assert bpy.ops.arms_animation.create_model(stature=1.7) == {"FINISHED"}
 
@@ -128,19 +131,19 @@ def test_a_users_own_action_is_left_alone(model):
 class _Layout:
     """Stands in for a UILayout: checks every property and operator the panel names."""
 
-    def __init__(self, log: list) -> None:
-        self.log = log
+    def __init__(self, log: list, strict: bool = True) -> None:
+        self.log, self.strict = log, strict
 
     def __getattr__(self, name):
         return lambda *args, **kwargs: self
 
     def prop(self, data, name, **kwargs):
-        assert name in data.bl_rna.properties, name
+        assert not self.strict or name in data.bl_rna.properties, name
         self.log.append(name)
 
     def operator(self, idname, **kwargs):
         module, name = idname.split(".")
-        assert hasattr(getattr(bpy.ops, module), name), idname
+        assert not self.strict or hasattr(getattr(bpy.ops, module), name), idname
         self.log.append(idname)
         return type("Options", (), {})()
 
@@ -153,7 +156,66 @@ def test_the_panel_draws_every_setting_and_button(model, motion):
     scene.arms_animation.motion = motion
     log: list = []
     VIEW3D_PT_arms_animation.draw(type("Panel", (), {"layout": _Layout(log)})(), bpy.context)
-    expected = {"stature", "motion", "clamp", "arms_animation.create_model",
+    expected = {"stature", "motion", "clamp", "view", "quick", "arms_animation.create_model",
                 "arms_animation.animate", "arms_animation.export_c3d", "arms_animation.render"}
     assert expected <= set(log)
     assert ("filepath" in log) == (motion == "FILE")
+
+
+LEAVES = ('name = "leaves"\nfps = 25\nframes = 10\n'
+          '[joints.head]\nkeys = [{ frame = 1, axis = "Z", angle = 0 },'
+          ' { frame = 10, axis = "Z", angle = 40 }]\n'
+          '[joints.right_wrist]\nkeys = [{ frame = 1, axis = "X", angle = 0 },'
+          ' { frame = 10, axis = "X", angle = 45 }]\n'
+          '[joints.left_ankle]\nkeys = [{ frame = 1, axis = "X", angle = 0 },'
+          ' { frame = 10, axis = "X", angle = 20 }]\n')
+
+
+def figure_vertices(scene, figure) -> np.ndarray:
+    """(V, 3) the figure's vertices as the renderer gets them (after the Armature modifier)."""
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    evaluated = figure.evaluated_get(depsgraph)
+    mesh = evaluated.to_mesh()
+    try:
+        co = np.empty(len(mesh.vertices) * 3)
+        mesh.vertices.foreach_get("co", co)
+    finally:
+        evaluated.to_mesh_clear()
+    return co.reshape(-1, 3)
+
+
+def test_head_wrist_and_ankle_rotations_move_the_nose_hand_and_foot(model, tmp_path):
+    from arms_animation.addon.figure import find_figure
+
+    path = tmp_path / "leaves.toml"
+    path.write_text(LEAVES)
+    assert bpy.ops.arms_animation.animate(motion="FILE", filepath=str(path)) == {"FINISHED"}
+    scene = bpy.context.scene
+    (figure,) = find_figure(model)
+    scene.frame_set(1)
+    still = figure_vertices(scene, figure)
+    heads = build(path).positions[0]
+    scene.frame_set(10)
+    moved = np.linalg.norm(figure_vertices(scene, figure) - still, axis=1) > 0.01
+    for joint in ("head", "right_wrist", "left_ankle"):
+        near = np.linalg.norm(still - heads[NODES.index(joint)], axis=1) < 0.2
+        assert moved[near].sum() > 20, joint  # the nose, the hand, the foot turn
+    assert not moved[np.linalg.norm(still - heads[NODES.index("left_wrist")], axis=1) < 0.1].any()
+
+
+def test_the_nose_is_in_front_and_the_sides_have_two_colours(model):
+    from arms_animation.addon.figure import find_figure
+
+    (figure,) = find_figure(model)
+    mesh = figure.data
+    colour = {i: tuple(round(c, 2) for c in m.diffuse_color[:3])
+              for i, m in enumerate(mesh.materials)}
+    centres = {}
+    for polygon in mesh.polygons:
+        centres.setdefault(colour[polygon.material_index], []).append(polygon.center[:])
+    centres = {k: np.array(v) for k, v in centres.items()}
+    darkest = min(centres, key=sum)
+    head = build("bending").positions[0, NODES.index("head")]
+    assert (centres[darkest][:, 1] > head[1] + 0.05).all()  # the face looks along +Y
+    sides = {k: np.sign(v[:, 0]).mean() for k, v in centres.items() if len(v) > 200}
+    assert min(sides.values()) < -0.95 and max(sides.values()) > 0.95  # left -X, right +X

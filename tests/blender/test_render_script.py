@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.skipif(importlib.util.find_spec("bpy") is None,
@@ -70,6 +71,11 @@ def test_runs_from_a_clone_under_any_directory_name(tmp_path):
     (["--resolution", "640by480"], "--resolution"),
     (["--out", "{blocker}/frames"], "not a directory"),
     (["--engine", "povray"], "invalid choice"),
+    (["--view", "below"], "invalid choice"),
+    (["--video", "{tmp}/take.mov"], "must end in .mp4 or .mkv or .avi"),
+    (["--video", "{tmp}/take.mp4", "--frames", "1,3"], "one range a-b"),
+    (["--save", "{tmp}/scene.txt"], "must end in .blend"),
+    (["--stature", "9"], "plausible stature"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
     broken = tmp_path / "broken.toml"
@@ -77,7 +83,7 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
     blocker = tmp_path / "blocker"
     blocker.write_text("")
     out = tmp_path / "out"
-    args = [a.format(broken=broken, blocker=blocker) for a in args]
+    args = [a.format(broken=broken, blocker=blocker, tmp=tmp_path) for a in args]
     if "--out" not in args:
         args += ["--out", str(out)]
     proc = run(*args)
@@ -86,3 +92,80 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
     assert len(lines) == 1 and lines[0].startswith("error: ") and message in lines[0], lines
     assert not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["blocker", "broken.toml"]
+
+
+@pytest.mark.parametrize("suffix, magic", [(".mkv", b"\x1a\x45\xdf\xa3"), (".avi", b"RIFF")])
+def test_the_video_container_follows_the_extension_and_frames_pick_the_range(
+        tmp_path, suffix, magic):
+    video = tmp_path / f"take{suffix}"
+    proc = run("--motion", "bending", "--frames", "60-64", "--video", str(video),
+               "--resolution", "64x48")
+    assert proc.returncode == 0, proc.stderr
+    assert video.read_bytes()[:4] == magic
+    assert f"video: {video} (frames 60-64)" in proc.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == [video.name]  # no PNGs, no out/
+
+
+def test_arms_animation_render_is_the_same_command(tmp_path):
+    out = tmp_path / "frames"
+    proc = subprocess.run([sys.executable, "-m", "arms_animation", "render", "--motion",
+                           "Lifting", "--frames", "125", "--view", "side", "--out", str(out),
+                           "--resolution", "64x48"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert [p.name for p in out.iterdir()] == ["lifting_0125.png"]
+    bad = subprocess.run([sys.executable, "-m", "arms_animation", "render", "--stature", "9",
+                          "--out", str(tmp_path / "no")], capture_output=True, text=True,
+                         timeout=120)
+    assert bad.returncode == 2 and not (tmp_path / "no").exists()
+    assert bad.stderr.strip().splitlines() == [bad.stderr.strip()]
+    assert "plausible stature" in bad.stderr
+
+
+def test_views_show_a_forward_raise_from_the_side_and_the_front_faces_the_camera():
+    """Where the camera of each view puts the lifting figure's wrist, start and end."""
+    import bpy
+    from bpy_extras.object_utils import world_to_camera_view
+    from mathutils import Vector
+
+    import arms_animation
+    from arms_animation.addon.build import animate, create_model
+    from arms_animation.addon.stage import reframe
+    from arms_animation.core.skeleton import NODES
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    arms_animation.register()
+    try:
+        scene = bpy.context.scene
+        create_model(scene, 1.75)
+        animation = animate(scene, "lifting")
+        wrist = animation.positions[:, NODES.index("right_wrist")]
+        head = animation.positions[0, NODES.index("head")]
+
+        def seen(view, point):
+            reframe(scene, view)
+            bpy.context.view_layer.update()  # the camera's matrix_world follows
+            return np.array(world_to_camera_view(scene, scene.camera, Vector(point.tolist())))
+
+        side = seen("side", wrist[-1]) - seen("side", wrist[0])
+        assert side[0] > 0.1 and side[1] > 0.2  # forward is to the right, and up
+        front = seen("front", wrist[-1]) - seen("front", wrist[0])
+        assert abs(front[0]) < 0.05 and front[2] < 0  # toward the camera, not sideways
+        assert seen("front", wrist[0])[0] < 0.5  # the right hand on the image's left
+        top = seen("top", head + [0, 1.0, 0]) - seen("top", head)
+        assert top[1] > 0.2 and abs(top[0]) < 0.01  # in front is up in the image
+    finally:
+        arms_animation.unregister()
+
+
+def test_blender_older_than_4_2_is_refused_in_one_line():
+    from arms_animation.addon.compat import MIN_BLENDER, check_blender
+    from arms_animation.core.errors import ArmsAnimationError
+
+    manifest = (ROOT / "blender_manifest.toml").read_text()
+    assert f'blender_version_min = "{".".join(map(str, MIN_BLENDER))}"' in manifest
+    with pytest.raises(ArmsAnimationError) as caught:
+        check_blender((4, 1, 1))
+    assert str(caught.value) == ("Arms Animation needs Blender 4.2.0 or newer; "
+                                 "this is Blender 4.1.1")
+    check_blender((4, 2, 0))
+    check_blender((5, 0, 1))
