@@ -95,3 +95,38 @@ def test_installed_zip_runs_exports_and_survives_disable_enable(
     assert result["reenabled"]
     assert result["second_run"] == ["FINISHED"] * 3
     assert result["second_c3d_bytes"] > 0
+
+
+def test_the_zip_holds_only_tracked_files_whatever_lies_in_the_tree(tmp_path: Path) -> None:
+    """A checkout with stray files (a C3D from the README's example, a scratch module)."""
+    tree = tmp_path / "checkout"
+    tracked = subprocess.run(["git", "-C", str(ROOT), "ls-files", "-z"], capture_output=True,
+                             text=True, check=True).stdout.split("\0")
+    for name in filter(None, tracked):
+        if (ROOT / name).is_file():
+            (tree / name).parent.mkdir(parents=True, exist_ok=True)
+            (tree / name).write_bytes((ROOT / name).read_bytes())
+    git = ["git", "-C", str(tree), "-c", "user.name=t", "-c", "user.email=t@example.org"]
+    for step in (["init", "-q"], ["add", "-A"], ["commit", "-q", "-m", "checkout"]):
+        subprocess.run([*git, *step], check=True, capture_output=True)
+    (ROOT / "wheels").mkdir(exist_ok=True)
+    (tree / "wheels").symlink_to(ROOT / "wheels")  # the fetched wheels, as in the real tree
+    strays = ["bending.c3d", "core/scratch.py", "addon/notes.txt", "core/motions/mine.toml"]
+    for name in strays:
+        (tree / name).write_text("stray\n")
+    stdout = run([sys.executable, str(tree / "scripts" / "build_extension.py"),
+                  "--output-dir", str(tmp_path / "zip")], timeout=300)
+    (zip_path,) = [Path(line) for line in stdout.splitlines() if line.endswith(".zip")]
+    names = set(zipfile.ZipFile(zip_path).namelist())
+    assert "addon/figure.py" in names and "core/motions/bending.toml" in names
+    assert not names & set(strays)
+
+
+def test_a_missing_blender_is_one_line(tmp_path: Path) -> None:
+    proc = subprocess.run([sys.executable, str(BUILD), "--output-dir", str(tmp_path),
+                           "--blender", str(tmp_path / "no-blender")],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == f"error: --blender: {tmp_path / 'no-blender'} is not an " \
+                                  "executable Blender"
+    assert list(tmp_path.iterdir()) == []
