@@ -370,3 +370,20 @@ def test_the_fourth_float_is_read_as_a_signed_16_bit_word(ours, word, valid):
     others = np.ones(rec.points.shape[:2], dtype=bool)
     others[5, 4] = False
     assert np.array_equal(np.isnan(rec.points[others]), np.isnan(pos[others]))
+
+
+def test_points_by_label_parameters_and_zero_as_a_gap(tmp_path):
+    from arms_animation.core.c3d import write_c3d
+
+    pos = np.random.default_rng(5).uniform(-1.0, 1.0, (10, 15, 3))
+    pos[:, 0] = 0.0  # BACK at the origin, as in our own motions
+    write_c3d(tmp_path / "z.c3d", pos, 50)
+    rec = read_c3d(tmp_path / "z.c3d")
+    assert np.array_equal(rec.point("back"), np.zeros((10, 3)))  # valid by default
+    assert np.allclose(rec.point("LSJC"), pos[:, rec.labels.index("LSJC")], atol=1e-6)
+    with pytest.raises(KeyError):
+        rec.point("NOSE")
+    assert rec.parameter("point", "units") == ["mm"] and rec.parameter("X", "Y", 7) == 7
+    gaps = read_c3d(tmp_path / "z.c3d", zero_is_gap=True)
+    assert np.isnan(gaps.point("BACK")).all() and np.isnan(gaps.residuals[:, 0]).all()
+    assert np.isfinite(gaps.points[:, 1:]).all()
