@@ -162,11 +162,12 @@ def ours(tmp_path):
 
 
 def _patch(path, out, *edits):
-    """A copy of ``path`` with (byte offset, struct format, value) edits, little-endian."""
+    """A copy of ``path`` with (byte offset, struct format, value) edits, little-endian;
+    ``out`` is a path, or a name for a file beside ``path``."""
     data = bytearray(path.read_bytes())
     for offset, fmt, value in edits:
         struct.pack_into("<" + fmt, data, offset, value)
-    out = path.with_name(out)
+    out = out if isinstance(out, Path) else path.with_name(out)
     out.write_bytes(bytes(data))
     return out
 
@@ -387,3 +388,13 @@ def test_points_by_label_parameters_and_zero_as_a_gap(tmp_path):
     gaps = read_c3d(tmp_path / "z.c3d", zero_is_gap=True)
     assert np.isnan(gaps.point("BACK")).all() and np.isnan(gaps.residuals[:, 0]).all()
     assert np.isfinite(gaps.points[:, 1:]).all()
+
+
+@needs_samples
+def test_a_header_analog_count_the_size_contradicts_gives_way_to_the_parameters(tmp_path):
+    """The MotionMonitor case: header 16 analog values per frame, parameters and size 64."""
+    original = read_c3d(SAMPLES / "Eb015pi.c3d")
+    rec = read_c3d(_patch(SAMPLES / "Eb015pi.c3d", tmp_path / "analog16.c3d", (4, "H", 16)))
+    assert any("16 analog values" in w and "used" in w for w in rec.warnings)
+    assert np.array_equal(rec.points, original.points, equal_nan=True)
+    assert np.array_equal(rec.analog, original.analog)

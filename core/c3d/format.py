@@ -24,6 +24,7 @@ INTEL, DEC, MIPS = 84, 85, 86
 PROCESSORS = {INTEL: "Intel", DEC: "DEC", MIPS: "SGI/MIPS"}
 _TYPES = (-1, 1, 2, 4)  # character, byte, 16-bit integer, float
 _LONG = 65535  # a header frame field at its limit: the count is in the parameters
+_FLOAT_EPS = 1.1920929e-07  # float32's: scales that differ by less are the same
 
 
 def decode_floats(raw: bytes | np.ndarray, processor: int) -> np.ndarray:
@@ -319,68 +320,93 @@ def _inspect(p: str, fh, size: int) -> C3DStructure:
     elif "POINT" not in params:
         warnings.append("has no POINT group: points from the header alone")
 
-    def get(group: str, name: str) -> Parameter | None:
-        return params.get(group, {}).get(name)
+    scale = _scale(p, scale, params.get("POINT", {}).get("SCALE"), warnings)
+    rate = _rate(p, rate, params.get("POINT", {}).get("RATE"))
+    first, count = _frames(p, params, first, last, warnings)
+    value_bytes = 4 if scale < 0 else 2
+    points, analog_values, analog_samples = _settle(
+        params, (point_count, analog_values, analog_samples or 1), count, rate,
+        (size - data_start, value_bytes), warnings)
+    frame_bytes = (4 * points + analog_values) * value_bytes
+    if count * frame_bytes > size - data_start:
+        raise _Fail(f"{p}: is truncated: {count} frames of {frame_bytes} bytes from byte "
+                    f"{data_start} need {data_start + count * frame_bytes} bytes, the file has "
+                    f"{size}: it holds {(size - data_start) // frame_bytes} whole frames")
 
-    # Scale: the header's wins (BTK; MACsample.c3d reads right only that way).
-    pscale = get("POINT", "SCALE")
-    pscale_v = float(pscale.numbers()[0]) if pscale is not None and pscale.type == 4 \
-        and pscale.data else None
+    layout = tuple((off, walk.groups.get(gid, "")) for off, gid in walk.layout)
+    return C3DStructure(
+        path=p, size=size, processor=processor, is_float=scale < 0, scale=scale,
+        point_count=points, analog_values=analog_values, analog_samples=analog_samples,
+        first_frame=first, frame_count=count, rate=rate, data_start=data_start,
+        frame_bytes=frame_bytes, parameters=params, layout=layout,
+        section_end=min(declared_end, data_start), warnings=tuple(warnings))
+
+
+def _scale(p: str, scale: float, param: Parameter | None, warnings: list[str]) -> float:
+    """The header's scale; POINT:SCALE only where the header's is unusable (SPEC 10, BTK:
+    c3d.org's MACsample.c3d reads in plausible millimetres only that way)."""
+    given = float(param.numbers()[0]) if param is not None and param.type == 4 \
+        and param.data else None
     if not (np.isfinite(scale) and scale != 0 and abs(scale) < 1e30):
-        if pscale_v is None or not (np.isfinite(pscale_v) and pscale_v != 0):
+        if given is None or not (np.isfinite(given) and given != 0):
             raise _Fail(f"{p}: header scale factor {scale!r} is unusable and POINT:SCALE "
                         "gives none")
-        warnings.append(f"header scale {scale!r} is unusable: POINT:SCALE {pscale_v:g} used")
-        scale = pscale_v
-    elif pscale_v is not None and abs(pscale_v - scale) > np.finfo(np.float32).eps:
-        warnings.append(f"header scale {scale:g} and POINT:SCALE {pscale_v:g} disagree: "
+        warnings.append(f"header scale {scale!r} is unusable: POINT:SCALE {given:g} used")
+        return given
+    if given is not None and abs(given - scale) > _FLOAT_EPS:
+        warnings.append(f"header scale {scale:g} and POINT:SCALE {given:g} disagree: "
                         "the header's is used")
-    is_float = scale < 0
+    return scale
 
-    # Rate: the header's; POINT:RATE only where the header's is 0.
+
+def _rate(p: str, rate: float, param: Parameter | None) -> float:
+    """The header's frame rate; POINT:RATE only where the header's is 0."""
     if not (np.isfinite(rate) and rate > 0):
-        prate = get("POINT", "RATE")
-        prate_v = float(prate.numbers()[0]) if prate is not None and prate.type != -1 \
-            and prate.data else 0.0
-        if not (np.isfinite(prate_v) and prate_v > 0):
+        given = float(param.numbers()[0]) if param is not None and param.type != -1 \
+            and param.data else 0.0
+        if not (np.isfinite(given) and given > 0):
             raise _Fail(f"{p}: has no frame rate (header {rate!r}, no usable POINT:RATE)")
-        rate = prate_v
+        rate = given
     if rate > 1e7:
         raise _Fail(f"{p}: frame rate {rate:g} Hz is not plausible")
+    return rate
 
-    first, count = _frames(p, params, first, last, warnings)
 
-    # Header against parameters: the reading the file's size holds, with a warning.
-    room = size - data_start
-    value_bytes = 4 if is_float else 2
-    header = (point_count, analog_values, analog_samples or 1)
-    used = get("POINT", "USED")
+def _settle(params: dict, header: tuple[int, int, int], count: int, rate: float,
+            room: tuple[int, int], warnings: list[str]) -> tuple[int, int, int]:
+    """(points, analog values per frame, samples per channel): header against parameters.
+
+    Where POINT:USED or ANALOG:USED disagree with the header, the reading whose
+    frames fill the data section to its last block (``room``: its bytes, and the bytes
+    of one value) is taken,
+    with a warning; where none does, the header's (BTK's choice), with a warning.
+    """
+    points, values, samples = header
+    used = params.get("POINT", {}).get("USED")
     pused = used.count() if used is not None else None
-    aused_p = get("ANALOG", "USED")
-    aused = aused_p.count() if aused_p is not None else None
-    spfs = {analog_samples or 1}
-    arate = get("ANALOG", "RATE")
-    if arate is not None and arate.type != -1 and arate.data:
-        ratio = float(arate.numbers()[0]) / rate
-        if np.isfinite(ratio) and 0.5 <= ratio < 65536 and abs(ratio - round(ratio)) < 1e-3:
-            spfs.add(int(round(ratio)))
+    aused = params.get("ANALOG", {}).get("USED")
+    channels = aused.count() if aused is not None else None
+    spfs = [samples]
+    arate = params.get("ANALOG", {}).get("RATE")
+    if channels is not None and channels * samples != values and arate is not None \
+            and arate.type != -1 and arate.data:
+        ratio = float(arate.numbers()[0]) / rate  # samples per frame by the analog rate
+        if np.isfinite(ratio) and 1 <= ratio < 65536 and abs(ratio - round(ratio)) < 1e-3:
+            spfs.append(int(round(ratio)))
     readings = [header]
-    for pts in dict.fromkeys([point_count, pused if pused is not None else point_count]):
-        readings.append((pts, analog_values, analog_samples or 1))
-        if aused is not None:
-            readings += [(pts, aused * s, s) for s in sorted(spfs)]
-    readings = list(dict.fromkeys(readings))
-
-    def need(reading) -> int:
-        return count * (4 * reading[0] + reading[1]) * value_bytes
-
+    for pts in dict.fromkeys([points, points if pused is None else pused]):
+        readings.append((pts, values, samples))
+        if channels is not None:
+            readings += [(pts, channels * s, s) for s in spfs]
+    readings = list(dict.fromkeys(r for r in readings if r[:2] != header[:2]))
     chosen = header
-    disagree = [r for r in readings if r[:2] != header[:2]]
-    if disagree:
-        fits = [r for r in readings if 0 <= room - need(r) < BLOCK]
-        what = (f"header says {point_count} points and {analog_values} analog values per "
-                f"frame, the parameters {pused if pused is not None else point_count} points "
-                f"and {aused if aused is not None else '?'} analog channels")
+    if readings:
+        size, value = room
+        fits = [r for r in [header, *readings]
+                if 0 <= size - count * (4 * r[0] + r[1]) * value < BLOCK or count == 0]
+        what = (f"header says {points} points and {values} analog values per frame, "
+                f"the parameters {points if pused is None else pused} points and "
+                f"{'no' if channels is None else channels} analog channels")
         if fits and fits[0] == header:
             warnings.append(f"{what}: the file's size matches the header's, kept")
         elif fits:
@@ -389,24 +415,12 @@ def _inspect(p: str, fh, size: int) -> C3DStructure:
                             f"{chosen[1]} analog values per frame, used")
         else:
             warnings.append(f"{what}: the file's size matches neither, the header's is used")
-    points, analog_values, analog_samples = chosen
-    if analog_values % analog_samples:
-        warnings.append(f"{analog_values} analog values per frame are not whole samples of "
-                        f"{analog_samples} per channel: analog channels not read")
-        analog_samples = 0
-    frame_bytes = (4 * points + analog_values) * value_bytes
-    if count * frame_bytes > room:
-        raise _Fail(f"{p}: is truncated: {count} frames of {frame_bytes} bytes from byte "
-                    f"{data_start} need {data_start + count * frame_bytes} bytes, the file has "
-                    f"{size}: it holds {max(room, 0) // frame_bytes} whole frames")
-
-    layout = tuple((off, walk.groups.get(gid, "")) for off, gid in walk.layout)
-    return C3DStructure(
-        path=p, size=size, processor=processor, is_float=is_float, scale=scale,
-        point_count=points, analog_values=analog_values, analog_samples=analog_samples,
-        first_frame=first, frame_count=count, rate=rate, data_start=data_start,
-        frame_bytes=frame_bytes, parameters=params, layout=layout,
-        section_end=min(declared_end, data_start), warnings=tuple(warnings))
+    points, values, samples = chosen
+    if values % samples:
+        warnings.append(f"{values} analog values per frame are not whole samples of "
+                        f"{samples} per channel: analog channels not read")
+        samples = 0
+    return points, values, samples
 
 
 def _words32(param: Parameter | None) -> int | None:
