@@ -398,3 +398,26 @@ def test_a_header_analog_count_the_size_contradicts_gives_way_to_the_parameters(
     assert any("16 analog values" in w and "used" in w for w in rec.warnings)
     assert np.array_equal(rec.points, original.points, equal_nan=True)
     assert np.array_equal(rec.analog, original.analog)
+
+
+def test_damaged_copies_read_or_are_refused_in_one_line_never_crash(ours, tmp_path):
+    """Random bytes of the header and parameters changed: a warning or a clean refusal."""
+    import warnings as python_warnings
+
+    path, _ = ours
+    original = path.read_bytes()
+    rng = np.random.default_rng(11)
+    target = tmp_path / "mutant.c3d"
+    for _ in range(400):
+        data = bytearray(original)
+        for at in rng.integers(0, 2048, rng.integers(1, 6)):
+            data[at] = rng.integers(0, 256)
+        target.write_bytes(bytes(data))
+        with python_warnings.catch_warnings():
+            python_warnings.simplefilter("error")  # no numpy warning leaks out either
+            try:
+                rec = read_c3d(target)
+            except ArmsAnimationError as err:
+                assert "\n" not in str(err)
+            else:
+                assert rec.points.shape[:2] == rec.residuals.shape

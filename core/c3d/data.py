@@ -84,34 +84,41 @@ def read_data(s: C3DStructure, factors: np.ndarray, zero_is_gap: bool, warnings:
     """Points (frames, points, 3) times ``factors`` (one per point: the file's units to
     the result's), NaN where invalid; residuals (frames, points) in the file's units,
     NaN where invalid; analog (samples, channels), scaled."""
-    frames, n = s.frame_count, s.point_count
-    channels, spf = s.analog_channels, s.analog_samples
-    xyz = np.empty((frames, n, 3))
-    residuals = np.empty((frames, n))
-    analog = np.empty((frames * max(spf, 1), channels))
-    offset, scale, unsigned = _analog_scaling(s, channels, warnings)
-    point_scale = abs(s.scale)
+    spf = max(s.analog_samples, 1)
+    xyz = np.empty((s.frame_count, s.point_count, 3))
+    residuals = np.empty((s.frame_count, s.point_count))
+    analog = np.empty((s.frame_count * spf, s.analog_channels))
+    scaling = _analog_scaling(s, s.analog_channels, warnings)
     factors = (np.asarray(factors, dtype=np.float64) *
-               (1.0 if s.is_float else point_scale))[None, :, None]
-    for start, raw in _chunks(s):
-        stop = start + raw.shape[0]
-        block = raw[:, : 4 * n].reshape(-1, n, 4)
-        out = xyz[start:stop]
-        np.multiply(block[:, :, :3], factors, out=out)
-        word = validity(block[:, :, 3], s.is_float)
-        invalid = word < 0
-        if zero_is_gap:
-            invalid |= (block[:, :, :3] == 0).all(axis=2)
-        res = residuals[start:stop]
-        np.multiply(word & 0xFF, point_scale, out=res)
-        res[invalid] = np.nan
-        out[invalid] = np.nan
-        if channels:
-            values = raw[:, 4 * n : 4 * n + channels * spf]
-            if unsigned and not s.is_float:
-                values = values.view(values.dtype.str.replace("i", "u"))
-            a = analog[start * spf : stop * spf]
-            a[...] = values.reshape(-1, channels)
-            a -= offset
-            a *= scale
+               (1.0 if s.is_float else abs(s.scale)))[None, :, None]
+    with np.errstate(invalid="ignore", over="ignore"):  # inf or NaN in a file is data
+        for start, raw in _chunks(s):
+            stop = start + raw.shape[0]
+            _points(s, raw, factors, zero_is_gap, xyz[start:stop], residuals[start:stop])
+            if s.analog_channels:
+                _analog(s, raw, scaling, analog[start * spf : stop * spf])
     return xyz, residuals, analog
+
+
+def _points(s: C3DStructure, raw: np.ndarray, factors: np.ndarray, zero_is_gap: bool,
+            out: np.ndarray, res: np.ndarray) -> None:
+    block = raw[:, : 4 * s.point_count].reshape(raw.shape[0], s.point_count, 4)
+    np.multiply(block[:, :, :3], factors, out=out)
+    word = validity(block[:, :, 3], s.is_float)
+    invalid = word < 0
+    if zero_is_gap:
+        invalid |= (block[:, :, :3] == 0).all(axis=2)
+    np.multiply(word & 0xFF, abs(s.scale), out=res)
+    res[invalid] = np.nan
+    out[invalid] = np.nan
+
+
+def _analog(s: C3DStructure, raw: np.ndarray, scaling, out: np.ndarray) -> None:
+    offset, scale, unsigned = scaling
+    first = 4 * s.point_count
+    values = raw[:, first : first + s.analog_channels * s.analog_samples]
+    if unsigned and not s.is_float:
+        values = values.view(values.dtype.str.replace("i", "u"))
+    out[...] = values.reshape(-1, s.analog_channels)
+    out -= offset
+    out *= scale
