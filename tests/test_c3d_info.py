@@ -180,3 +180,21 @@ def test_missing_path_directory_text_file_and_fifo_are_refused(tmp_path):
         fifo = tmp_path / "pipe.c3d"
         os.mkfifo(fifo)  # nobody writes to it: opening it blocking would hang
         _refused_quickly(fifo, "not a regular file")
+
+
+def test_info_reads_in_process_without_ezc3d(tmp_path):
+    """No child process and no ezc3d on the read path (it is the writer only)."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "ours.c3d"
+    write_c3d(out, np.zeros((5, len(LABELS), 3)), 25)
+    code = ("import sys, subprocess\n"
+            "subprocess.Popen = None  # any child process would fail\n"
+            "from arms_animation.cli import main\n"
+            f"assert main(['info', {str(out)!r}]) == 0\n"
+            "assert 'ezc3d' not in sys.modules, 'ezc3d imported'\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert "BACK" in result.stdout
