@@ -7,7 +7,6 @@ file's own units for its type (markers in POINT:UNITS, angles in degrees ...).
 from __future__ import annotations
 
 import os
-import textwrap
 from dataclasses import dataclass
 from fnmatch import fnmatchcase
 
@@ -120,7 +119,8 @@ def format_summary(s: C3DSummary) -> str:
     """Header lines, then per point type a table of coordinate ranges in its own units."""
     last = s.first_frame + s.frames - 1
     kinds = [t for t in TYPES if any(p.type == t for p in s.points)]
-    counts = ", ".join(f"{sum(p.type == t for p in s.points)} {_PLURAL[t]}" for t in kinds)
+    counts = ", ".join(f"{n} {t if n == 1 else _PLURAL[t]}"
+                       for t in kinds for n in [sum(p.type == t for p in s.points)])
     shown = "" if len(s.points) == s.total_points else f" of {s.total_points}"
     channels = len(s.analog_labels)
     lines = [
@@ -138,8 +138,13 @@ def format_summary(s: C3DSummary) -> str:
                   "valid samples only)"]
         lines += _table(group)
     if channels:
-        names = ", ".join(f"{lab} ({u})" if u else lab
-                          for lab, u in zip(s.analog_labels, s.analog_units, strict=True))
-        lines += ["", *textwrap.wrap(f"analog channels: {names}", 100,
-                                     subsequent_indent="  ")]
+        lines.append("")
+        line = "analog channels:"
+        for lab, unit in zip(s.analog_labels, s.analog_units, strict=True):
+            item = f"{lab} ({unit})" if unit else lab
+            if len(line) + len(item) + 2 > 100:  # wrapped between channels, never inside one
+                lines.append(line + ",")
+                line = " "
+            line += (" " if line.endswith(":") or line == " " else ", ") + item
+        lines.append(line)
     return "\n".join(lines)
