@@ -25,6 +25,7 @@ from .skeleton import INDEX, LABELS, NODES
 __all__ = ["MARKER_SETS", "JointCentres", "centres_from_markers", "load_mapping"]
 
 _SIDES = (("left", "L", "R"), ("right", "R", "L"))
+_UNIQUE_SUFFIX = re.compile(r"[\s_#.(\-]+\d+\)?$")
 
 # Role -> the labels it goes by, tried in order ("{S}" = L or R). "X[medial]" is a point
 # labelled X whose DESCRIPTIONS entry says "medial" (Motion Analysis's Gait.c3d).
@@ -196,24 +197,26 @@ class _Markers:
             others = ", ".join(p for p in prefixes if p != chosen)
             warnings.append(f"several subjects' markers in the file: using {chosen}'s"
                             f" (not {others})")
+        self._found: dict[str, tuple[np.ndarray, str] | None] = {}
+        sampled = np.isfinite(recording.points).all(axis=-1).any(axis=0)
         self.entries: list[tuple[str, str, str, int]] = []   # (key, label, description, index)
+        self.by_key: dict[str, list[tuple[str, str, str, int]]] = {}
         for i, label in enumerate(recording.labels):
-            if types[i] != "marker":
-                continue
             prefix, _, base = label.rpartition(":")
-            if prefix and prefix != chosen:
+            if types[i] != "marker" or not sampled[i] or (prefix and prefix != chosen):
                 continue
-            column = recording.points[:, i]
-            if not np.isfinite(column).all(axis=-1).any():
-                continue
-            self.entries.append((base.strip().upper(), label, descriptions[i], i))
+            entry = (base.strip().upper(), label, descriptions[i], i)
+            self.entries.append(entry)
+            # A duplicate the reader made unique (RKNE_2) still answers to RKNE.
+            stripped = _UNIQUE_SUFFIX.sub("", entry[0])
+            for key in {entry[0], stripped}:
+                self.by_key.setdefault(key, []).append(entry)
 
     def _lookup(self, name: str) -> tuple[int, str] | None:
         medial = name.endswith("[medial]")
         base = name.removesuffix("[medial]").strip().upper()
-        matches = [e for e in self.entries
-                   if e[0] == base or re.fullmatch(re.escape(base) + r"[\s_#.(\-]+\d+\)?", e[0])]
-        matches = [e for e in matches if ("medial" in e[2].lower()) == medial]
+        matches = [e for e in self.by_key.get(base, ())
+                   if ("medial" in e[2].lower()) == medial]
         if not matches:
             return None
         best = min(matches, key=lambda e: e[0] != base)
@@ -222,6 +225,11 @@ class _Markers:
 
     def find(self, role: str) -> tuple[np.ndarray, str] | None:
         """The points of a role (or of one of its aliases, or a mid-point ``A+B``), and its name."""
+        if role not in self._found:
+            self._found[role] = self._find(role)
+        return self._found[role]
+
+    def _find(self, role: str) -> tuple[np.ndarray, str] | None:
         for name in ALIASES.get(role, (role,)):
             if "+" in name:
                 parts = [self.find(p) for p in name.split("+")]
@@ -231,7 +239,7 @@ class _Markers:
                 continue
             found = self._lookup(name)
             if found:
-                return self.recording.points[:, found[0]].astype(float), found[1]
+                return self.recording.points[:, found[0]], found[1]
         return None
 
     def labels(self) -> list[str]:
@@ -315,8 +323,8 @@ class _Evaluator:
         if not lengths:
             return None
         value = sum(lengths) / len(lengths)
-        self.warn(f"{self.m.missing('LLegLength')}: leg length {value * 1000:.0f} mm from"
-                  " ASIS to ankle markers (median over frames)")
+        self.warn(f"no PROCESSING:LLegLength or RLegLength (missing or 0): leg length"
+                  f" {value * 1000:.0f} mm from ASIS to ankle markers (median over frames)")
         return value
 
     def usable(self, rule: str, side: str) -> str | None:
@@ -328,7 +336,7 @@ class _Evaluator:
         if width and self.m.get(f"{s}{width}") is None:
             return self.m.missing(f"{s}{width}")
         if rule == "davis_hip" and self.leg_length() is None:
-            return self.m.missing("LLegLength")
+            return "no PROCESSING:LLegLength or RLegLength (missing or 0)"
         return None
 
     def apply(self, rule: str, p: list[np.ndarray], side: str) -> np.ndarray:
@@ -487,7 +495,8 @@ def centres_from_markers(recording, markers: str = "auto",
             else:
                 reason = evaluator.usable(rule, side)
                 if reason:
-                    evaluator.warn(f"{_node_label(node)}: {reason}, so not by {name}'s {rule}")
+                    evaluator.warn(f"{_node_label(node)} not by the "
+                                   f"{_RULE_TEXT[rule].split(' (')[0]}: {reason}")
                     continue
                 with np.errstate(invalid="ignore", divide="ignore"):
                     value = evaluator.apply(rule, points, side)

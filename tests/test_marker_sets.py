@@ -1,0 +1,300 @@
+"""Marker sets on real recordings: the rule each joint centre gets, and what it gives."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from arms_animation.core import joint_centres as jc
+from arms_animation.core.c3d import Recording, read_c3d
+from arms_animation.core.errors import ArmsAnimationError
+from arms_animation.core.joint_centres import MARKER_SETS, joint_centres
+from arms_animation.core.skeleton import INDEX, LABELS, NODES
+
+REPO = Path(__file__).resolve().parents[1]
+SAMPLES = REPO.parent / "shared" / "samples"
+MAPPING = REPO / "docs" / "examples" / "dynamic-mapping.toml"
+LIMBS = [n for n in NODES if n not in ("back", "neck", "head")]
+# Plug-in Gait's own outputs for each limb joint centre (SPEC 11).
+OUTPUTS = {"hip": "FEP", "knee": "FEO", "ankle": "TIO", "shoulder": "CLO", "elbow": "HUO",
+           "wrist": "RAO"}
+
+
+def _sample(name: str) -> Recording:
+    path = SAMPLES / name
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared samples are not beside this clone)")
+    return read_c3d(path)
+
+
+@pytest.fixture(scope="module")
+def pig():
+    return _sample("PiG_Motion-FlatFoot-Full.c3d")
+
+
+def _output(recording: Recording, node: str) -> np.ndarray:
+    side, joint = node.split("_")
+    return recording.point(side[0].upper() + OUTPUTS[joint])
+
+
+def _without(recording: Recording, drop) -> Recording:
+    """The recording without the points whose label ``drop`` says so."""
+    keep = [i for i, label in enumerate(recording.labels) if not drop(label)]
+    return dataclasses.replace(
+        recording, labels=tuple(recording.labels[i] for i in keep),
+        descriptions=tuple(recording.descriptions[i] for i in keep),
+        types=tuple(recording.types[i] for i in keep),
+        units=tuple(recording.units[i] for i in keep),
+        points=recording.points[:, keep], residuals=recording.residuals[:, keep])
+
+
+def _markers_only(recording: Recording) -> Recording:
+    """Plug-in Gait's skin markers alone, and TRXO (the marker radius): no LFEP, LFEO ..."""
+    skin = set("LFHD RFHD LBHD RBHD C7 T10 CLAV STRN RBAK LASI RASI LPSI RPSI TRXO".split())
+    for s in "LR":
+        skin |= {s + m for m in "SHO ELB WRA WRB FIN THI KNE TIB ANK HEE TOE".split()}
+    return _without(recording, lambda label: label not in skin)
+
+
+def _with_processing(recording: Recording, **values) -> Recording:
+    processing = dict(recording.parameters.get("PROCESSING", {}))
+    for name, value in values.items():
+        if value is None:
+            processing.pop(name.upper(), None)
+        else:
+            processing[name.upper()] = np.array([float(value)])
+    return dataclasses.replace(recording, parameters={**recording.parameters,
+                                                      "PROCESSING": processing})
+
+
+def _distance_mm(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.linalg.norm(a - b, axis=-1) * 1000
+
+
+def test_plug_in_gait_from_markers_reproduces_the_files_own_outputs_in_every_frame(pig):
+    centres = joint_centres(_markers_only(pig), "plug-in-gait")
+    assert centres.marker_set == "plug-in-gait"
+    for node in LIMBS:
+        error = _distance_mm(centres.positions[:, INDEX[node]], _output(pig, node))
+        assert np.isfinite(error).all(), node
+        assert error.max() < 1.0, (node, error.max())
+    assert centres.rules["left_knee"] == "Plug-in Gait chord (LTHI, LHJC, LKNE)"
+    assert not centres.approximate
+
+
+def test_davis_hip_lies_at_the_sample_subjects_offsets_in_the_pelvis_frame(pig):
+    centres = joint_centres(_markers_only(pig), "plug-in-gait")
+    sacrum = jc.midpoint(pig.point("LPSI"), pig.point("RPSI"))
+    origin, x, y, z = jc.pig_pelvis_frame(pig.point("LASI"), pig.point("RASI"), sacrum)
+    for node, lateral in (("left_hip", 63.18), ("right_hip", -63.18)):
+        d = centres.positions[:, INDEX[node]] - origin
+        local = np.stack([np.sum(d * axis, axis=-1) for axis in (x, y, z)], axis=-1) * 1000
+        np.testing.assert_allclose(local, np.broadcast_to([-38.64, lateral, -83.32], local.shape),
+                                   atol=0.01)
+
+
+def test_auto_prefers_the_files_model_outputs_and_names_them(pig):
+    centres = joint_centres(pig)
+    assert centres.marker_set == "pig-outputs"
+    for node in LIMBS:
+        np.testing.assert_array_equal(centres.positions[:, INDEX[node]], _output(pig, node))
+    assert centres.rules["left_hip"] == "Plug-in Gait output LFEP"
+    assert "PELO" not in centres.rules["back"]
+
+
+def test_midline_nodes_follow_the_spec(pig):
+    centres = joint_centres(pig)
+    p = centres.positions
+    mid_asis = jc.midpoint(pig.point("LASI"), pig.point("RASI"))
+    mid_psis = jc.midpoint(pig.point("LPSI"), pig.point("RPSI"))
+    np.testing.assert_allclose(p[:, INDEX["back"]], (mid_asis + mid_psis) / 2)
+    np.testing.assert_allclose(p[:, INDEX["neck"]],
+                               (p[:, INDEX["left_shoulder"]] + p[:, INDEX["right_shoulder"]]) / 2)
+    heads = np.stack([pig.point(m) for m in ("LFHD", "RFHD", "LBHD", "RBHD")])
+    all_four = np.isfinite(heads).all(axis=(0, 2))
+    assert 0 < all_four.sum() < pig.frames               # the head drops out in some frames
+    np.testing.assert_allclose(p[all_four, INDEX["head"]], heads[:, all_four].mean(axis=0))
+    assert np.isnan(p[~all_four, INDEX["head"]]).all()
+
+
+def test_forward_points_from_the_back_of_the_thorax_to_its_front(pig):
+    forward = joint_centres(pig).forward
+    assert forward.shape == (pig.frames, 3)
+    ok = np.isfinite(forward).all(axis=1)
+    assert ok.mean() > 0.9
+    np.testing.assert_allclose(np.linalg.norm(forward[ok], axis=1), 1.0)
+    assert (np.sum(forward[ok] * (pig.point("CLAV") - pig.point("C7"))[ok], axis=1) > 0).all()
+    no_thorax = _without(pig, lambda label: label in ("C7", "T10", "CLAV", "STRN"))
+    assert joint_centres(no_thorax).forward is None
+
+
+def test_gait_legs_come_from_medial_lateral_midpoints_and_its_arms_from_single_markers():
+    gait = _sample("Gait.c3d")
+    centres = joint_centres(gait)
+    assert centres.marker_set == "mixed"
+    medial = {d: i for i, d in enumerate(gait.descriptions)}
+    for node, lateral, inner in (("right_knee", "R.Knee", "R.Knee.Medial"),
+                                 ("left_ankle", "L.Ankle", "L.Ankle.Medial")):
+        expected = jc.midpoint(gait.points[:, medial[lateral]], gait.points[:, medial[inner]])
+        np.testing.assert_allclose(centres.positions[:, INDEX[node]], expected)
+        assert "Medial" in centres.rules[node] and node not in centres.approximate
+    for node, marker in (("right_shoulder", "RSHO"), ("left_elbow", "LELB"),
+                         ("right_wrist", "RWRI")):
+        np.testing.assert_array_equal(centres.positions[:, INDEX[node]], gait.point(marker))
+        assert node in centres.approximate and "approximate" in centres.rules[node]
+    assert "Harrington" in centres.rules["left_hip"]
+    assert np.isnan(centres.positions[:, INDEX["head"]]).all()
+    assert any("HEAD" in w for w in centres.warnings)
+    # Gait.c3d has no PROCESSING: the Plug-in Gait rules that need it say why they were passed.
+    assert any("KneeWidth" in w for w in centres.warnings)
+
+
+def test_static_trial_reads_and_zeros_in_processing_count_as_not_measured():
+    static = _sample("PiG_Calibration-FlatFoot-Full.c3d")
+    assert joint_centres(static).marker_set == "pig-outputs"
+    centres = joint_centres(static, "plug-in-gait")       # the first PROCESSING stands
+    for node in LIMBS:
+        error = _distance_mm(centres.positions[:, INDEX[node]], _output(static, node))
+        assert np.nanmax(error) < 1.0, node
+    # The second definition's zeros (what a reader keeping the last one sees):
+    zeros = _with_processing(static, InterAsisDistance=0, LAsisTrocanterDistance=0,
+                             RAsisTrocanterDistance=0)
+    centres = joint_centres(zeros, "plug-in-gait")
+    assert any("InterAsisDistance is 0" in w for w in centres.warnings)
+    assert any("AsisTrocanterDistance is 0" in w and "54.48" in w for w in centres.warnings)
+    for node in ("left_hip", "right_hip"):
+        error = _distance_mm(centres.positions[:, INDEX[node]], _output(static, node))
+        assert np.nanmax(error) < 0.1, node
+
+
+def test_missing_leg_length_falls_back_to_asis_to_ankle_in_a_named_plug_in_gait_set(pig):
+    bare = _with_processing(_markers_only(pig), LLegLength=None, RLegLength=0)
+    centres = joint_centres(bare, "plug-in-gait")
+    assert any("LegLength" in w and "median over frames" in w for w in centres.warnings)
+    error = _distance_mm(centres.positions[:, INDEX["left_hip"]], _output(pig, "left_hip"))
+    assert np.nanmax(error) < 30                         # a leg length estimated, not measured
+    automatic = joint_centres(bare)
+    assert "Harrington" in automatic.rules["left_hip"]
+    assert any("LegLength" in w for w in automatic.warnings)
+
+
+def test_missing_width_moves_that_joint_to_its_next_rule(pig):
+    centres = joint_centres(_with_processing(_markers_only(pig), LKneeWidth=0))
+    assert centres.rules["left_knee"] == "single marker LKNE (approximate)"
+    assert "Plug-in Gait chord" in centres.rules["right_knee"]
+    assert any("LKneeWidth" in w for w in centres.warnings)
+
+
+def test_marker_diameter_option_overrides_the_files(pig):
+    markers = _markers_only(pig)
+    default = joint_centres(markers, "plug-in-gait")
+    larger = joint_centres(markers, "plug-in-gait", marker_diameter=0.025)
+    moved = _distance_mm(larger.positions[:, INDEX["left_knee"]],
+                         default.positions[:, INDEX["left_knee"]])
+    assert np.nanmin(moved) > 3                           # 4.5 mm more radius, as a chord moves
+
+
+def test_a_set_lacking_a_joint_leaves_that_joint_missing_and_computes_the_rest(pig):
+    centres = joint_centres(_without(_markers_only(pig), lambda label: label == "LELB"))
+    assert "left_elbow" not in centres.rules
+    assert np.isnan(centres.positions[:, INDEX["left_elbow"]]).all()
+    assert any("LEJC" in w for w in centres.warnings)
+    assert np.isfinite(centres.positions[:, INDEX["right_elbow"]]).all()
+    assert centres.rules["left_wrist"] == "midpoint of LWRA and LWRB (approximate)"
+
+
+def test_forcing_a_set_uses_only_its_rules(pig):
+    lateral = joint_centres(pig, "lateral")
+    np.testing.assert_array_equal(lateral.positions[:, INDEX["left_knee"]], pig.point("LKNE"))
+    assert lateral.marker_set == "lateral" and "left_knee" in lateral.approximate
+    midpoints = joint_centres(pig, "midpoints")    # Plug-in Gait has no medial markers
+    assert np.isnan(midpoints.positions[:, INDEX["left_knee"]]).all()
+    assert any("LKJC" in w for w in midpoints.warnings)
+
+
+def test_subject_prefixes_are_ignored(pig):
+    markers = _markers_only(pig)
+    prefixed = dataclasses.replace(markers, labels=tuple(f"Subject1:{x}" for x in markers.labels))
+    a = joint_centres(markers, "plug-in-gait")
+    b = joint_centres(prefixed, "plug-in-gait")
+    np.testing.assert_array_equal(a.positions, b.positions)
+
+
+def _synthetic(labels, points, descriptions=None) -> Recording:
+    return Recording(
+        path="synthetic.c3d", labels=tuple(labels),
+        descriptions=tuple(descriptions or [""] * len(labels)),
+        types=("marker",) * len(labels), units=("mm",) * len(labels), point_units="mm",
+        rate=100.0, first_frame=1, points=points, residuals=np.zeros(points.shape[:2]),
+        analog=np.zeros((0, 0)), analog_labels=(), analog_units=(), analog_rate=0.0,
+        parameters={}, x_screen="+X", y_screen="+Z", warnings=())
+
+
+def test_our_own_labels_come_back_exactly():
+    positions = np.random.default_rng(1).normal(size=(20, 15, 3))
+    centres = joint_centres(_synthetic(LABELS, positions))
+    assert centres.marker_set == "joint-centres"
+    np.testing.assert_array_equal(centres.positions, positions)
+    assert centres.rules["left_knee"] == "joint centre LKJC"
+
+
+def test_a_recording_with_no_usable_marker_set_is_refused_in_one_line():
+    recording = _synthetic(["FOO", "BAR"], np.zeros((5, 2, 3)))
+    with pytest.raises(ArmsAnimationError) as caught:
+        joint_centres(recording)
+    message = str(caught.value)
+    assert "\n" not in message and "synthetic.c3d" in message
+    assert "LASI" in message and "FOO BAR" in message
+    assert caught.value.option == "markers"
+
+
+def test_unknown_set_names_are_refused():
+    with pytest.raises(ArmsAnimationError, match="plug-in-gait"):
+        joint_centres(_synthetic(LABELS, np.zeros((2, 15, 3))), "vicon")
+    assert "auto" not in MARKER_SETS and "lateral" in MARKER_SETS
+
+
+def test_the_docs_mapping_file_reads_dynamic_c3d():
+    dynamic = _sample("dynamic.C3D")
+    centres = joint_centres(dynamic, str(MAPPING))
+    assert centres.marker_set == "dynamic (c3d.org sample 28)"
+    for node, label in (("left_hip", "l hip"), ("right_knee", "r knee"),
+                        ("right_ankle", "r ankle")):
+        np.testing.assert_array_equal(centres.positions[:, INDEX[node]], dynamic.point(label))
+    back = jc.pelvis_back(dynamic.point("l asis_2"), dynamic.point("r asis_2"),
+                          dynamic.point("sacrum_2"))
+    np.testing.assert_array_equal(centres.positions[:, INDEX["back"]], back)
+    # A Y-up lab stays Y-up: the hips sit about 0.8 m up the lab's Y axis.
+    assert 0.6 < np.nanmedian(centres.positions[:, INDEX["left_hip"], 1]) < 1.0
+    # The file's shoulder markers hold no samples: the arms are reported missing.
+    assert np.isnan(centres.positions[:, INDEX["left_elbow"]]).all()
+    assert any("LEJC" in w for w in centres.warnings)
+
+
+def test_bad_mapping_files_are_refused_naming_file_and_entry(tmp_path):
+    recording = _synthetic(LABELS, np.zeros((2, 15, 3)))
+    cases = {
+        "rule.toml": ('[nodes]\nleft_knee = { rule = "spline", markers = ["a"] }\n', "spline"),
+        "node.toml": ('[nodes]\nleft_toe = "a"\n', "left_toe"),
+        "count.toml": ('[nodes]\nleft_knee = { rule = "midpoint", markers = ["a"] }\n',
+                       "left_knee"),
+        "syntax.toml": ("[nodes\n", "TOML"),
+    }
+    for name, (text, expected) in cases.items():
+        path = tmp_path / name
+        path.write_text(text)
+        with pytest.raises(ArmsAnimationError, match=expected) as caught:
+            joint_centres(recording, str(path))
+        assert name in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_a_mapping_file_can_chain_rules_on_its_own_joint_centres(tmp_path, pig):
+    path = tmp_path / "pig-legs.toml"
+    path.write_text('[nodes]\n'
+                    'LHJC = "LFEP"\n'
+                    'left_knee = { rule = "pig_knee", markers = ["LTHI", "@LHJC", "LKNE"] }\n')
+    centres = joint_centres(pig, str(path))
+    assert centres.marker_set == "pig-legs"
+    error = _distance_mm(centres.positions[:, INDEX["left_knee"]], pig.point("LFEO"))
+    assert error.max() < 1.0
