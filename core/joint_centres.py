@@ -13,8 +13,12 @@ regressions named after their papers.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .c3d import Recording
 
 # The names ``joint_centres`` accepts for ``markers`` besides "auto" and a mapping file's path.
 MARKER_SETS: tuple[str, ...] = (
@@ -40,7 +44,7 @@ class JointCentres:
     warnings: tuple[str, ...]
 
 
-def joint_centres(recording, markers: str = "auto",
+def joint_centres(recording: Recording, markers: str = "auto",
                   marker_diameter: float | None = None) -> JointCentres:
     """The 15 joint centres of ``recording`` by the best rule its markers allow, per node.
 

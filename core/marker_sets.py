@@ -489,6 +489,9 @@ def centres_from_markers(recording, markers: str = "auto",
                 else:
                     hit = found.find(role)
                     if hit is None:
+                        if name == set_name:
+                            evaluator.warn(f"{_node_label(node)}: the mapping's marker {role!r}"
+                                           " has no samples in this file")
                         break
                     points.append(hit[0])
                     texts.append(hit[1])

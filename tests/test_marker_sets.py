@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 
 from arms_animation.core import joint_centres as jc
-from arms_animation.core.c3d import Recording, read_c3d
+from arms_animation.core.c3d import Recording, read_c3d, write_c3d
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.joint_centres import MARKER_SETS, joint_centres
+from arms_animation.core.pipeline import build
 from arms_animation.core.skeleton import INDEX, LABELS, NODES
 
 REPO = Path(__file__).resolve().parents[1]
@@ -176,6 +177,8 @@ def test_missing_leg_length_falls_back_to_asis_to_ankle_in_a_named_plug_in_gait_
     assert np.nanmax(error) < 30                         # a leg length estimated, not measured
     automatic = joint_centres(bare)
     assert "Harrington" in automatic.rules["left_hip"]
+    error = _distance_mm(automatic.positions[:, INDEX["left_hip"]], _output(pig, "left_hip"))
+    assert np.nanmax(error) < 25                         # Harrington and Davis differ by ~2 cm
     assert any("LegLength" in w for w in automatic.warnings)
 
 
@@ -221,6 +224,21 @@ def test_subject_prefixes_are_ignored(pig):
     np.testing.assert_array_equal(a.positions, b.positions)
 
 
+def test_with_two_subjects_one_is_used_and_the_other_named(pig):
+    markers = _markers_only(pig)
+    moved = markers.points + np.array([1.0, 0, 0])
+    both = dataclasses.replace(
+        markers, labels=tuple(f"Ann:{x}" for x in markers.labels)
+        + tuple(f"Bob:{x}" for x in markers.labels[:-5]),
+        descriptions=markers.descriptions * 2, types=markers.types * 2, units=markers.units * 2,
+        points=np.concatenate([markers.points, moved[:, :-5]], axis=1),
+        residuals=np.concatenate([markers.residuals, markers.residuals[:, :-5]], axis=1))
+    centres = joint_centres(both, "plug-in-gait")
+    np.testing.assert_array_equal(centres.positions,
+                                  joint_centres(markers, "plug-in-gait").positions)
+    assert any("Ann" in w and "Bob" in w for w in centres.warnings)
+
+
 def _synthetic(labels, points, descriptions=None) -> Recording:
     return Recording(
         path="synthetic.c3d", labels=tuple(labels),
@@ -237,6 +255,16 @@ def test_our_own_labels_come_back_exactly():
     assert centres.marker_set == "joint-centres"
     np.testing.assert_array_equal(centres.positions, positions)
     assert centres.rules["left_knee"] == "joint centre LKJC"
+
+
+def test_a_file_generate_wrote_gives_back_its_joints_within_a_hundredth_of_a_mm(tmp_path):
+    animation = build("lifting")
+    path = tmp_path / "lifting.c3d"
+    write_c3d(path, animation.positions, animation.fps)
+    centres = joint_centres(read_c3d(path))
+    assert centres.marker_set == "joint-centres" and not centres.approximate
+    assert _distance_mm(centres.positions, animation.positions).max() < 0.01
+    assert centres.forward is None
 
 
 def test_a_recording_with_no_usable_marker_set_is_refused_in_one_line():
@@ -270,6 +298,8 @@ def test_the_docs_mapping_file_reads_dynamic_c3d():
     # The file's shoulder markers hold no samples: the arms are reported missing.
     assert np.isnan(centres.positions[:, INDEX["left_elbow"]]).all()
     assert any("LEJC" in w for w in centres.warnings)
+    assert any("'l should' has no samples" in w for w in centres.warnings)
+    assert not any("LFHD" in w for w in centres.warnings)   # a default, not the mapping's
 
 
 def test_bad_mapping_files_are_refused_naming_file_and_entry(tmp_path):
