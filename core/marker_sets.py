@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 import tomllib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,9 @@ from . import joint_centres as jc
 from .errors import ArmsAnimationError
 from .joint_centres import MARKER_SETS, JointCentres
 from .skeleton import INDEX, LABELS, NODES
+
+if TYPE_CHECKING:
+    from .c3d import Recording
 
 __all__ = ["MARKER_SETS", "JointCentres", "centres_from_markers", "load_mapping"]
 
@@ -183,10 +187,9 @@ _LOOKED_FOR = (
 class _Markers:
     """The recording's markers by label: subject prefixes dropped, case ignored."""
 
-    def __init__(self, recording, warnings: list[str]) -> None:
+    def __init__(self, recording: Recording, warnings: list[str]) -> None:
         self.recording = recording
-        types = getattr(recording, "types", None) or ("marker",) * len(recording.labels)
-        descriptions = tuple(recording.descriptions) + ("",) * len(recording.labels)
+        types, descriptions = recording.types, recording.descriptions
         prefixes: dict[str, int] = {}
         for label in recording.labels:
             if ":" in label:
@@ -249,7 +252,7 @@ class _Markers:
 class _Measurements:
     """PROCESSING subject measurements in metres; 0 counts as not measured (Nexus writes 0)."""
 
-    def __init__(self, recording, markers: _Markers, marker_diameter: float | None,
+    def __init__(self, recording: Recording, markers: _Markers, marker_diameter: float | None,
                  warnings: list[str]) -> None:
         self.recording, self.markers, self.warnings = recording, markers, warnings
         self.diameter = marker_diameter
@@ -326,6 +329,39 @@ class _Evaluator:
         self.warn(f"no PROCESSING:LLegLength or RLegLength (missing or 0): leg length"
                   f" {value * 1000:.0f} mm from ASIS to ankle markers (median over frames)")
         return value
+
+    def first_usable(self, node: str, candidates, positions: np.ndarray, rules: dict,
+                     approximate: set, mapping_name: str | None = None):
+        """The first candidate the file allows: ``(set, positions, rule text, approximate)``."""
+        side = node.split("_")[0]
+        for name, rule, inputs, approx in candidates:
+            points, texts = [], []
+            for role in inputs:
+                if role.startswith("@"):
+                    if role[1:] not in rules:
+                        break
+                    points.append(positions[:, INDEX[role[1:]]])
+                    texts.append(_node_label(role[1:]))
+                    approx = approx or role[1:] in approximate
+                    continue
+                hit = self.markers.find(role)
+                if hit is None:
+                    if name == mapping_name:
+                        self.warn(f"{_node_label(node)}: the mapping's marker {role!r}"
+                                  " has no samples in this file")
+                    break
+                points.append(hit[0])
+                texts.append(hit[1])
+            else:
+                reason = self.usable(rule, side)
+                if reason:
+                    self.warn(f"{_node_label(node)} not by the"
+                              f" {_RULE_TEXT[rule].split(' (')[0]}: {reason}")
+                    continue
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    value = self.apply(rule, points, side)
+                return name, value, _describe(name, rule, texts), approx
+        return None
 
     def usable(self, rule: str, side: str) -> str | None:
         """Why a rule cannot be used on this file (a missing measurement), or None."""
@@ -449,7 +485,7 @@ def load_mapping(path: str | Path) -> tuple[str, dict[str, tuple]]:
     return name, table
 
 
-def centres_from_markers(recording, markers: str = "auto",
+def centres_from_markers(recording: Recording, markers: str = "auto",
                          marker_diameter: float | None = None) -> JointCentres:
     """The body of :func:`joint_centres.joint_centres`: see there."""
     warnings: list[str] = []
@@ -472,44 +508,19 @@ def centres_from_markers(recording, markers: str = "auto",
     approximate: set[str] = set()
     chosen_sets: list[str] = []
     for node in _ORDER:
-        side = node.split("_")[0]
         candidates = table[node]
         if markers in MARKER_SETS:
             keep = (markers,) if markers == "joint-centres" else (markers, "midline")
             candidates = tuple(c for c in candidates if c[0] in keep)
-        for name, rule, inputs, approx in candidates:
-            points, texts = [], []
-            for role in inputs:
-                if role.startswith("@"):
-                    if role[1:] not in rules:
-                        break
-                    points.append(positions[:, INDEX[role[1:]]])
-                    texts.append(_node_label(role[1:]))
-                    approx = approx or role[1:] in approximate
-                else:
-                    hit = found.find(role)
-                    if hit is None:
-                        if name == set_name:
-                            evaluator.warn(f"{_node_label(node)}: the mapping's marker {role!r}"
-                                           " has no samples in this file")
-                        break
-                    points.append(hit[0])
-                    texts.append(hit[1])
-            else:
-                reason = evaluator.usable(rule, side)
-                if reason:
-                    evaluator.warn(f"{_node_label(node)} not by the "
-                                   f"{_RULE_TEXT[rule].split(' (')[0]}: {reason}")
-                    continue
-                with np.errstate(invalid="ignore", divide="ignore"):
-                    value = evaluator.apply(rule, points, side)
-                positions[:, INDEX[node]] = value
-                rules[node] = _describe(name, rule, texts)
-                if approx:
-                    approximate.add(node)
-                    rules[node] += " (approximate)"
-                chosen_sets.append(name)
-                break
+        made = evaluator.first_usable(node, candidates, positions, rules, approximate,
+                                      mapping_name=set_name)
+        if made:
+            name, value, text, approx = made
+            positions[:, INDEX[node]] = value
+            rules[node] = text + (" (approximate)" if approx else "")
+            if approx:
+                approximate.add(node)
+            chosen_sets.append(name)
     if not rules:
         labels = found.labels()
         shown = " ".join(labels[:12]) + (f" ... ({len(labels)} in all)" if len(labels) > 12
