@@ -201,12 +201,11 @@ class _Markers:
             warnings.append(f"several subjects' markers in the file: using {chosen}'s"
                             f" (not {others})")
         self._found: dict[str, tuple[np.ndarray, str] | None] = {}
-        sampled = np.isfinite(recording.points).all(axis=-1).any(axis=0)
         self.entries: list[tuple[str, str, str, int]] = []   # (key, label, description, index)
         self.by_key: dict[str, list[tuple[str, str, str, int]]] = {}
         for i, label in enumerate(recording.labels):
             prefix, _, base = label.rpartition(":")
-            if types[i] != "marker" or not sampled[i] or (prefix and prefix != chosen):
+            if types[i] != "marker" or (prefix and prefix != chosen):
                 continue
             entry = (base.strip().upper(), label, descriptions[i], i)
             self.entries.append(entry)
@@ -219,12 +218,16 @@ class _Markers:
         medial = name.endswith("[medial]")
         base = name.removesuffix("[medial]").strip().upper()
         matches = [e for e in self.by_key.get(base, ())
-                   if ("medial" in e[2].lower()) == medial]
+                   if ("medial" in e[2].lower()) == medial and self._sampled(e[3])]
         if not matches:
             return None
         best = min(matches, key=lambda e: e[0] != base)
         text = f"{best[1]} ({best[2]})" if medial else best[1]
         return best[3], text
+
+    def _sampled(self, index: int) -> bool:
+        """Whether a point holds at least one sample (a label alone does not make a marker)."""
+        return bool(np.isfinite(self.recording.points[:, index, 0]).any())
 
     def find(self, role: str) -> tuple[np.ndarray, str] | None:
         """The points of a role (or of one of its aliases, or a mid-point ``A+B``), and its name."""
@@ -242,11 +245,11 @@ class _Markers:
                 continue
             found = self._lookup(name)
             if found:
-                return self.recording.points[:, found[0]], found[1]
+                return np.ascontiguousarray(self.recording.points[:, found[0]]), found[1]
         return None
 
     def labels(self) -> list[str]:
-        return [e[1] for e in self.entries]
+        return [e[1] for e in self.entries if self._sampled(e[3])]
 
 
 class _Measurements:
