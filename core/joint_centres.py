@@ -197,8 +197,9 @@ def pig_ankle(tib: np.ndarray, kjc: np.ndarray, ank: np.ndarray, *, ankle_width:
               marker_radius: float) -> np.ndarray:
     """Plug-in Gait ankle: ``chord(TIB, KJC, ANK, AnkleWidth/2 + r)``, no tibial torsion.
 
-    Source: Plug-in Gait Reference Guide. A tibial torsion turns the ankle's
-    axes, not its centre's distance from the ankle marker; it is not applied.
+    Source: Plug-in Gait Reference Guide. Plug-in Gait turns the chord's plane
+    about the shank by a measured tibial torsion; that is not applied here (the
+    one reference trial has none to check it against), and the caller warns.
     """
     return chord(tib, kjc, ank, ankle_width / 2.0 + marker_radius)
 

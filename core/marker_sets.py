@@ -261,13 +261,19 @@ class _Measurements:
         self.diameter = marker_diameter
         self._radius: float | None = None
 
-    def get(self, name: str) -> float | None:
+    def raw(self, name: str) -> float | None:
+        """PROCESSING:name as the file gives it (mm, degrees); None where missing or 0."""
         value = self.recording.parameter("PROCESSING", name)
         try:
             number = float(np.asarray(value, dtype=float).ravel()[0])
         except (TypeError, ValueError, IndexError):
             return None
-        return number / 1000.0 if np.isfinite(number) and number != 0 else None
+        return number if np.isfinite(number) and number != 0 else None
+
+    def get(self, name: str) -> float | None:
+        """A length from PROCESSING (millimetres in the file) in metres; None where missing or 0."""
+        number = self.raw(name)
+        return None if number is None else number / 1000.0
 
     def missing(self, name: str) -> str:
         value = self.recording.parameter("PROCESSING", name)
@@ -398,6 +404,10 @@ class _Evaluator:
         if rule == "pig_knee":
             return jc.pig_knee(*p, knee_width=self.m.get(f"{s}KneeWidth"), marker_radius=r)
         if rule == "pig_ankle":
+            torsion = self.m.raw(f"{s}TibialTorsion")
+            if torsion:
+                self.warn(f"PROCESSING:{s}TibialTorsion is {torsion:g}: not applied (the"
+                          f" ankle centre is Plug-in Gait's chord without it)")
             return jc.pig_ankle(*p, ankle_width=self.m.get(f"{s}AnkleWidth"), marker_radius=r)
         if rule == "pig_shoulder":
             origin, x, _, _ = jc.pig_thorax(*p[:4], r)

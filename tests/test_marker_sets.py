@@ -189,6 +189,11 @@ def test_missing_width_moves_that_joint_to_its_next_rule(pig):
     assert any("LKneeWidth" in w for w in centres.warnings)
 
 
+def test_a_tibial_torsion_is_reported_as_not_applied(pig):
+    centres = joint_centres(_with_processing(pig, LTibialTorsion=15), "plug-in-gait")
+    assert any("LTibialTorsion" in w and "not applied" in w for w in centres.warnings)
+
+
 def test_marker_diameter_option_overrides_the_files(pig):
     markers = _markers_only(pig)
     default = joint_centres(markers, "plug-in-gait")
