@@ -501,6 +501,9 @@ def load_mapping(path: str | Path) -> tuple[str, dict[str, tuple]]:
 def centres_from_markers(recording: Recording, markers: str = "auto",
                          marker_diameter: float | None = None) -> JointCentres:
     """The body of :func:`joint_centres.joint_centres`: see there."""
+    if marker_diameter is not None and not 0 < marker_diameter < 0.1:
+        raise ArmsAnimationError(f"marker diameter {marker_diameter:g} m is not a marker's"
+                                 " (give metres, between 0 and 0.1)", option="marker_diameter")
     warnings: list[str] = []
     found = _Markers(recording, warnings)
     table, set_name = CANDIDATES, None

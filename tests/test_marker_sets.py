@@ -201,6 +201,10 @@ def test_marker_diameter_option_overrides_the_files(pig):
     moved = _distance_mm(larger.positions[:, INDEX["left_knee"]],
                          default.positions[:, INDEX["left_knee"]])
     assert np.nanmin(moved) > 3                           # 4.5 mm more radius, as a chord moves
+    for wrong in (14.0, 0.0, -0.01):                      # millimetres by mistake, or nonsense
+        with pytest.raises(ArmsAnimationError, match="marker diameter") as caught:
+            joint_centres(markers, marker_diameter=wrong)
+        assert caught.value.option == "marker_diameter"
 
 
 def test_a_set_lacking_a_joint_leaves_that_joint_missing_and_computes_the_rest(pig):
