@@ -79,7 +79,7 @@ def test_plug_in_gait_from_markers_reproduces_the_files_own_outputs_in_every_fra
     for node in LIMBS:
         error = _distance_mm(centres.positions[:, INDEX[node]], _output(pig, node))
         assert np.isfinite(error).all(), node
-        assert error.max() < 1.0, (node, error.max())
+        assert error.max() < 0.01, (node, error.max())   # SPEC asks 1 mm; it is exact
     assert centres.rules["left_knee"] == "Plug-in Gait chord (LTHI, LHJC, LKNE)"
     assert not centres.approximate
 
