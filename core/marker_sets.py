@@ -38,18 +38,18 @@ _ALIAS_TEMPLATES: dict[str, tuple[str, ...]] = {
     "{S}PSI": ("{S}PSI", "{S}_IPS", "{S}PSIS"),
     "SACR": ("SACR", "VSAC", "SACRUM", "LPSI+RPSI"),
     "C7": ("C7", "CV7"),
-    "T10": ("T10",),
+    "T10": ("T10", "TV10", "TV8", "T8"),
     "CLAV": ("CLAV", "IJ", "SNJ"),
     "STRN": ("STRN", "PX", "SXS"),
     "{S}FHD": ("{S}FHD", "{S}_HDF"),
     "{S}BHD": ("{S}BHD", "{S}_HDB"),
-    "{S}KNE": ("{S}KNE", "{S}_FLE"),
-    "{S}KNM": ("{S}KNM", "{S}_FME", "{S}KNE[medial]"),
-    "{S}ANK": ("{S}ANK", "{S}_FAL"),
-    "{S}MED": ("{S}MED", "{S}_TAM", "{S}ANK[medial]"),
+    "{S}KNE": ("{S}KNE", "{S}_FLE", "{S}LFC", "{S}LEK"),
+    "{S}KNM": ("{S}KNM", "{S}_FME", "{S}MFC", "{S}MEK", "{S}MKN", "{S}KNE[medial]"),
+    "{S}ANK": ("{S}ANK", "{S}_FAL", "{S}LMA", "{S}LMAL", "{S}LM"),
+    "{S}MED": ("{S}MED", "{S}_TAM", "{S}MMA", "{S}MMAL", "{S}MM", "{S}ANK[medial]"),
     "{S}SAJ": ("{S}_SAJ",),
-    "{S}ELB": ("{S}ELB", "{S}_HLE"),
-    "{S}ELM": ("{S}_HME", "{S}MELB", "{S}ELB[medial]"),
+    "{S}ELB": ("{S}ELB", "{S}_HLE", "{S}LEE", "{S}LEL"),
+    "{S}ELM": ("{S}_HME", "{S}MELB", "{S}MEE", "{S}MEL", "{S}ELB[medial]"),
     "{S}RSP": ("{S}_RSP",),
     "{S}USP": ("{S}_UHE", "{S}_USP"),
 }
@@ -184,6 +184,11 @@ _LOOKED_FOR = (
 )
 
 
+def _is_medial(description: str) -> bool:
+    """A DESCRIPTIONS entry such as "R.Knee.Medial" or "L knee med"."""
+    return bool({"medial", "med"} & set(re.split(r"[^a-z]+", description.lower())))
+
+
 class _Markers:
     """The recording's markers by label: subject prefixes dropped, case ignored."""
 
@@ -218,7 +223,7 @@ class _Markers:
         medial = name.endswith("[medial]")
         base = name.removesuffix("[medial]").strip().upper()
         matches = [e for e in self.by_key.get(base, ())
-                   if ("medial" in e[2].lower()) == medial and self._sampled(e[3])]
+                   if _is_medial(e[2]) == medial and self._sampled(e[3])]
         if not matches:
             return None
         best = min(matches, key=lambda e: e[0] != base)

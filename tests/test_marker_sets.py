@@ -276,6 +276,40 @@ def test_a_file_generate_wrote_gives_back_its_joints_within_a_hundredth_of_a_mm(
     assert centres.forward is None
 
 
+def test_iso_landmark_names_give_midpoints_harrington_hips_and_rab_shoulders():
+    """A Qualisys-style (IOR/ISB names) set placed about a pose of our own model."""
+    joints = build("lifting").positions[40:45] + np.array([0.3, 0.2, 1.0])
+    at = {node: joints[:, INDEX[node]] for node in NODES}
+    lateral = np.array([0.04, 0.0, 0.0])
+    markers = {}
+    for side, s, sign in (("left", "L", -1), ("right", "R", 1)):
+        for joint, (outer, inner) in {"knee": ("FLE", "FME"), "ankle": ("FAL", "TAM"),
+                                      "elbow": ("HLE", "HME"), "wrist": ("RSP", "UHE")}.items():
+            markers[f"{s}_{outer}"] = at[f"{side}_{joint}"] + sign * lateral
+            markers[f"{s}_{inner}"] = at[f"{side}_{joint}"] - sign * lateral
+        markers[f"{s}_IAS"] = at[f"{side}_hip"] + [0, 0.06, 0.08]
+        markers[f"{s}_IPS"] = at[f"{side}_hip"] * [0.3, 1, 1] + [0, -0.10, 0.10]
+        markers[f"{s}_SAJ"] = at[f"{side}_shoulder"] + [0, 0, 0.04]
+    for name, offset in (("SNJ", [0, 0.08, 0]), ("SXS", [0, 0.10, -0.15]),
+                         ("CV7", [0, -0.08, 0.03]), ("TV8", [0, -0.10, -0.15])):
+        markers[name] = at["neck"] + offset
+    labels = list(markers)
+    recording = _synthetic(labels, np.stack([markers[k] for k in labels], axis=1))
+    centres = joint_centres(recording)
+    assert centres.marker_set == "midpoints"
+    for node in ("left_knee", "right_ankle", "left_elbow", "right_wrist"):
+        np.testing.assert_allclose(centres.positions[:, INDEX[node]], at[node], atol=1e-12)
+    assert centres.rules["left_knee"] == "midpoint of L_FLE and L_FME"
+    assert "Harrington" in centres.rules["right_hip"]
+    assert "Rab" in centres.rules["left_shoulder"] and "left_shoulder" in centres.approximate
+    # Rab: 17 % of the acromion distance below the acromion, along the thorax's vertical.
+    width = np.linalg.norm(markers["L_SAJ"] - markers["R_SAJ"], axis=-1)
+    drop = np.linalg.norm(markers["L_SAJ"] - centres.positions[:, INDEX["left_shoulder"]], axis=-1)
+    np.testing.assert_allclose(drop, 0.17 * width)
+    forward = centres.forward
+    assert (np.sum(forward * (markers["SNJ"] - markers["CV7"]), axis=-1) > 0).all()
+
+
 def test_a_recording_with_no_usable_marker_set_is_refused_in_one_line():
     recording = _synthetic(["FOO", "BAR"], np.zeros((5, 2, 3)))
     with pytest.raises(ArmsAnimationError) as caught:
