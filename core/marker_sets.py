@@ -558,6 +558,7 @@ def centres_from_markers(recording: Recording, markers: str = "auto",
                         " file's markers: left missing (NaN)")
     limb_sets = {s for s in chosen_sets if s != "midline"}
     marker_set = set_name or (limb_sets.pop() if len(limb_sets) == 1 else "mixed")
+    rules = {node: rules[node] for node in NODES if node in rules}    # skeleton order
     return JointCentres(positions=positions, rules=rules, approximate=frozenset(approximate),
                         marker_set=marker_set, forward=_forward(found), warnings=tuple(warnings))
 
