@@ -49,8 +49,9 @@ def joint_centres(recording: Recording, markers: str = "auto",
     """The 15 joint centres of ``recording`` by the best rule its markers allow, per node.
 
     ``markers`` is "auto", one of :data:`MARKER_SETS`, or the path of a TOML
-    mapping file; ``marker_diameter`` (metres) overrides the file's. See
-    ``docs/marker-sets.md``; the choice of rules lives in ``marker_sets``.
+    mapping file; ``marker_diameter`` (metres, like every length in the core)
+    overrides the file's. See ``docs/marker-sets.md``; the choice of rules
+    lives in ``marker_sets``.
     """
     from .marker_sets import centres_from_markers
 

@@ -507,8 +507,8 @@ def centres_from_markers(recording: Recording, markers: str = "auto",
                          marker_diameter: float | None = None) -> JointCentres:
     """The body of :func:`joint_centres.joint_centres`: see there."""
     if marker_diameter is not None and not 0 < marker_diameter < 0.1:
-        raise ArmsAnimationError(f"marker diameter {marker_diameter:g} m is not a marker's"
-                                 " (give metres, between 0 and 0.1)", option="marker_diameter")
+        raise ArmsAnimationError(f"marker diameter {marker_diameter * 1000:g} mm is not a"
+                                 " marker's (between 0 and 100 mm)", option="marker_diameter")
     warnings: list[str] = []
     found = _Markers(recording, warnings)
     table, set_name = CANDIDATES, None
