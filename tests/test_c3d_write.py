@@ -1,19 +1,24 @@
-"""C3D output as a user (and their other tools) would see it: ezc3d and the c3d package."""
+"""C3D output as a user (and their other tools) sees it: ezc3d, the c3d package, BTK's rules."""
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import warnings
+from pathlib import Path
 
 import c3d
 import ezc3d
 import numpy as np
 import pytest
+from btk_check import BTKRefuses, btk_warnings
 
 from arms_animation.core.c3d import write_c3d
-from arms_animation.core.c3d import writer as c3d_writer
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.skeleton import DESCRIPTIONS, LABELS
+
+SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 
 
 def _motion(frames: int, seed: int = 0) -> np.ndarray:
@@ -24,46 +29,72 @@ def _motion(frames: int, seed: int = 0) -> np.ndarray:
     return pos
 
 
-def _read_c3d_package(path):
+def _angles(frames: int) -> dict[str, np.ndarray]:
+    t = np.linspace(0.0, 1.0, frames)[:, None]
+    knee = np.hstack([60 * t, -5 * t, 2 + 0 * t])
+    hip = np.hstack([-20 + 40 * t, 3 * t, -170 + 0 * t])
+    hip[1::3] = np.nan
+    return {"LKneeAngles": knee, "LHipAngles": hip}
+
+
+def _ezc3d(path) -> dict:
+    """What ezc3d reads: labels, parameters, first frame, rate, xyz (NaN = invalid)."""
+    e = ezc3d.c3d(str(path))
+    pts = e["data"]["points"]
+    xyz = pts[:3].transpose(2, 1, 0).copy()
+    invalid = e["data"]["meta_points"]["residuals"][0].T < 0
+    assert np.isnan(xyz[invalid]).all()  # ezc3d shows invalid samples as NaN
+    return {"labels": list(e["parameters"]["POINT"]["LABELS"]["value"]),
+            "first_frame": e["header"]["points"]["first_frame"] + 1,  # ezc3d counts from 0
+            "rate": e["header"]["points"]["frame_rate"],
+            "xyz": xyz, "parameters": e["parameters"]}
+
+
+def _c3d_package(path) -> dict:
+    """The same as the ``c3d`` package reads it."""
     with open(path, "rb") as fh, warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = c3d.Reader(fh)
-        pts = np.array([p for _, p, _ in r.read_frames()])
-        return r, pts
+        frames = np.array([p for _, p, _ in r.read_frames()])
+        xyz = np.where(frames[:, :, 3:4] < 0, np.nan, frames[:, :, :3])
+        strings = {name: r.get(f"POINT:{name}").string_array
+                   for name in ("X_SCREEN", "Y_SCREEN", "ANGLES", "ANGLE_UNITS")
+                   if r.get(f"POINT:{name}") is not None}
+        return {"labels": [s.strip() for s in r.point_labels], "first_frame": r.first_frame,
+                "rate": r.point_rate, "frame_count": r.frame_count, "xyz": xyz,
+                "strings": {k: [s.strip() for s in v] for k, v in strings.items()}}
 
 
-def _check_both_readers(path, pos: np.ndarray, fps: float) -> None:
-    frames = pos.shape[0]
-    invalid = np.isnan(pos).any(axis=2)
-    want = np.where(invalid[..., None], 0.0, pos * 1000.0)
+def _expected(pos: np.ndarray, angles: dict | None = None) -> np.ndarray:
+    """What every reader must see: millimetres, then degrees, NaN wherever a sample is invalid."""
+    mm = np.where(np.isnan(pos).any(axis=2)[..., None], np.nan, pos * 1000.0)
+    columns = [mm] + [np.where(np.isnan(a).any(axis=1)[:, None], np.nan, a)[:, None]
+                      for a in (angles or {}).values()]
+    return np.concatenate(columns, axis=1)
 
-    e = ezc3d.c3d(str(path))
-    assert e["parameters"]["POINT"]["LABELS"]["value"] == list(LABELS)
-    assert e["parameters"]["POINT"]["UNITS"]["value"] == ["mm"]
-    assert e["header"]["points"]["frame_rate"] == pytest.approx(fps)
-    assert e["header"]["points"]["first_frame"] == 0  # ezc3d counts from 0: file frame 1
-    pts = e["data"]["points"]
-    assert pts.shape == (4, len(LABELS), frames)
-    got = pts[:3].transpose(2, 1, 0)
-    assert np.array_equal(np.isnan(got).any(axis=2), invalid)
-    assert np.allclose(got[~invalid], want[~invalid], atol=0.01)
-    res = e["data"]["meta_points"]["residuals"][0].T
-    assert np.all(res[invalid] == -1) and np.all(res[~invalid] >= 0)
 
-    r, cp = _read_c3d_package(path)
-    assert r.frame_count == frames and len(cp) == frames
-    assert r.first_frame == 1
-    assert r.point_rate == pytest.approx(fps)
-    assert [s.strip() for s in r.point_labels] == list(LABELS)
-    assert np.array_equal(cp[:, :, 3] < 0, invalid)
-    assert np.allclose(cp[:, :, :3][~invalid], want[~invalid], atol=0.01)
+def _same(got: np.ndarray, want: np.ndarray) -> bool:
+    return got.shape == want.shape and np.array_equal(np.isnan(got), np.isnan(want)) \
+        and np.allclose(got[~np.isnan(want)], want[~np.isnan(want)], atol=1e-3)
+
+
+def _check_readers(path, pos: np.ndarray, fps: float, labels=LABELS, angles=None,
+                   first_frame: int = 1) -> None:
+    want = _expected(pos, angles)
+    names = list(labels) + list(angles or {})
+    for seen in (_ezc3d(path), _c3d_package(path)):
+        assert seen["labels"] == names
+        assert seen["first_frame"] == first_frame
+        assert seen["rate"] == pytest.approx(fps)
+        assert _same(seen["xyz"], want)
+    assert btk_warnings(path) == []
 
 
 def test_random_motion_round_trips_through_both_readers(tmp_path):
     pos = _motion(40)
     out = tmp_path / "random.c3d"
     write_c3d(out, pos, 25)
-    _check_both_readers(out, pos, 25)
+    _check_readers(out, pos, 25)
 
 
 def test_known_trajectory_round_trips(tmp_path):
@@ -75,16 +106,16 @@ def test_known_trajectory_round_trips(tmp_path):
     pos[60:70, 11] = np.nan
     out = tmp_path / "circle.C3D"  # upper-case extension is fine
     write_c3d(out, pos, 29.97)
-    _check_both_readers(out, pos, 29.97)
-    e = ezc3d.c3d(str(out))
-    assert e["data"]["points"][0, 0, 0] == pytest.approx(1000.0, abs=0.01)
+    _check_readers(out, pos, 29.97)
+    assert _ezc3d(out)["xyz"][0, 0, 0] == pytest.approx(1000.0, abs=0.01)
 
 
 def test_parameters_follow_the_spec(tmp_path):
     out = tmp_path / "params.c3d"
     write_c3d(out, _motion(3), 50)
-    p = ezc3d.c3d(str(out))["parameters"]
+    p = _ezc3d(out)["parameters"]
     assert p["POINT"]["DESCRIPTIONS"]["value"] == list(DESCRIPTIONS)
+    assert p["POINT"]["UNITS"]["value"] == ["mm"]
     assert p["POINT"]["X_SCREEN"]["value"] == ["+X"]
     assert p["POINT"]["Y_SCREEN"]["value"] == ["+Z"]
     assert p["POINT"]["SCALE"]["value"][0] < 0  # float data
@@ -92,37 +123,103 @@ def test_parameters_follow_the_spec(tmp_path):
     assert list(p["ANALOG"]["BITS"]["value"]) == [16]
     assert p["ANALOG"]["USED"]["value"][0] == 0
     assert p["ANALOG"]["RATE"]["value"][0] == pytest.approx(50)  # not 0
+    assert "ANGLES" not in p["POINT"]  # no angles given, none listed
 
 
-@pytest.mark.parametrize("frames", [65535, 65536])
-def test_frame_count_boundary_reads_back_whole(tmp_path, frames):
-    pos = np.zeros((frames, len(LABELS), 3))
-    pos[:, 0, 0] = np.arange(frames) / 1000.0  # frame index in mm
+def test_angles_follow_the_positions_as_plug_in_gait_has_them(tmp_path):
+    pos, angles = _motion(30), _angles(30)
+    out = tmp_path / "angles.c3d"
+    write_c3d(out, pos, 100, angles=angles)
+    _check_readers(out, pos, 100, angles=angles)
+    point = _ezc3d(out)["parameters"]["POINT"]
+    assert point["ANGLES"]["value"] == ["LKneeAngles", "LHipAngles"]
+    assert point["ANGLE_UNITS"]["value"] == ["deg"]
+    assert point["USED"]["value"][0] == len(LABELS) + 2
+    strings = _c3d_package(out)["strings"]
+    assert strings["ANGLES"] == ["LKneeAngles", "LHipAngles"]
+    assert strings["ANGLE_UNITS"] == ["deg"]
+
+
+def test_first_frame_and_screen_axes_are_written(tmp_path):
+    pos = _motion(20)
+    out = tmp_path / "lab.c3d"
+    write_c3d(out, pos, 120, first_frame=148, screen=("-Z", "+Y"))
+    _check_readers(out, pos, 120, first_frame=148)
+    point = _ezc3d(out)["parameters"]["POINT"]
+    assert (point["X_SCREEN"]["value"], point["Y_SCREEN"]["value"]) == (["-Z"], ["+Y"])
+    strings = _c3d_package(out)["strings"]
+    assert (strings["X_SCREEN"], strings["Y_SCREEN"]) == (["-Z"], ["+Y"])
+
+
+def _long(frames: int, points: int = 2) -> np.ndarray:
+    pos = np.zeros((frames, points, 3))
+    pos[:, 0, 0] = np.arange(frames) / 1000.0  # the frame index, in mm
     pos[-1, 1] = np.nan
+    return pos
+
+
+@pytest.mark.parametrize("frames", [65535, 65536, 70_000])
+def test_long_files_read_back_whole_without_a_btk_warning(tmp_path, frames):
+    pos = _long(frames)
     out = tmp_path / f"long{frames}.c3d"
-    write_c3d(out, pos, 100)
-    e = ezc3d.c3d(str(out))["data"]["points"]
-    assert e.shape[2] == frames
-    assert e[0, 0, -1] == pytest.approx(frames - 1)
-    assert np.isnan(e[0, 1, -1]) and not np.isnan(e[0, 1, -2])
-    r, cp = _read_c3d_package(out)
-    assert r.frame_count == frames and len(cp) == frames
-    assert cp[-1, 0, 0] == pytest.approx(frames - 1)
-    assert cp[-1, 1, 3] < 0 and cp[-2, 1, 3] >= 0
+    write_c3d(out, pos, 100, labels=["A", "B"], descriptions=["", ""])
+    _check_readers(out, pos, 100, labels=["A", "B"])
+    assert _c3d_package(out)["frame_count"] == frames
 
 
 def test_very_long_motion_reads_back_whole(tmp_path):
-    frames = 200_000
-    pos = np.zeros((frames, 2, 3))
-    pos[:, 0, 0] = np.arange(frames) / 1000.0
+    frames = 300_000
     out = tmp_path / "verylong.c3d"
-    write_c3d(out, pos, 1000, labels=["A", "B"], descriptions=["", ""])
-    e = ezc3d.c3d(str(out))["data"]["points"]
-    assert e.shape[2] == frames and e[0, 0, -1] == pytest.approx(frames - 1)
+    write_c3d(out, _long(frames), 1000, labels=["A", "B"], descriptions=["", ""])
+    xyz = _ezc3d(out)["xyz"]
+    assert xyz.shape[0] == frames and xyz[-1, 0, 0] == pytest.approx(frames - 1)
+    assert btk_warnings(out) == []
+
+
+def _last_record_pointer_zeroed(src: Path, dst: Path) -> None:
+    """The layout of earlier versions: the last parameter record's next-record pointer is 0."""
+    raw = bytearray(src.read_bytes())
+    base = 512 * (raw[0] - 1)
+    pos, last = base + 4, None
+    while raw[pos] != 0:  # walk the records of our own (well-formed) file
+        name_end = pos + 2 + abs(int.from_bytes(raw[pos:pos + 1], "little", signed=True))
+        last, pos = name_end, name_end + int.from_bytes(raw[name_end:name_end + 2], "little")
+    raw[last:last + 2] = b"\0\0"
+    dst.write_bytes(bytes(raw))
+
+
+def test_the_btk_check_sees_the_warning_earlier_versions_caused(tmp_path):
+    out = tmp_path / "long.c3d"
+    write_c3d(out, _long(70_000, points=15), 100)
+    old = tmp_path / "old.c3d"
+    _last_record_pointer_zeroed(out, old)
+    assert any("number of blocks" in w for w in btk_warnings(old))
+
+
+# What BTK says of the shared samples (their README): the check must agree.
+BTK_WARNINGS = {"Gait.c3d": 0, "PiG_Motion-FlatFoot-Full.c3d": 0, "Eb015pi.c3d": 0,
+                "Eb015pr.c3d": 0, "dynamic.C3D": 0, "quirks/TYPE-2.C3D": 1,
+                "quirks/parameterOverflow.c3d": 2, "quirks/ADemo1_rewrite_c3d_pc_float.c3d": 1,
+                "quirks/Eb015sr.c3d": 0, "quirks/golfswing.c3d": 2, "quirks/FP1.C3D": 2}
+
+
+@pytest.mark.parametrize("name", list(BTK_WARNINGS))
+def test_the_btk_check_agrees_with_btk_on_the_samples(name):
+    if not (SAMPLES / name).exists():
+        pytest.skip(f"{SAMPLES / name} is absent (the shared samples are not in this checkout)")
+    assert len(btk_warnings(SAMPLES / name)) == BTK_WARNINGS[name]
+
+
+@pytest.mark.parametrize("name", ["bad/Empty.c3d", "bad/bad_parameter_section.c3d"])
+def test_the_btk_check_refuses_what_btk_refuses(name):
+    if not (SAMPLES / name).exists():
+        pytest.skip(f"{SAMPLES / name} is absent (the shared samples are not in this checkout)")
+    with pytest.raises(BTKRefuses):
+        btk_warnings(SAMPLES / name)
 
 
 def _listing(folder):
-    return {p.name: p.read_bytes() for p in folder.iterdir()}
+    return {p.name: (p.read_bytes() if p.is_file() else None) for p in folder.iterdir()}
 
 
 BAD_CALLS = {
@@ -132,6 +229,7 @@ BAD_CALLS = {
     "fps inf": dict(fps=float("inf")),
     "fps text": dict(fps="fast"),
     "infinite position": dict(positions="inf"),
+    "position beyond 32-bit mm": dict(positions="huge"),
     "2-D positions": dict(positions=np.zeros((10, 3))),
     "2 coordinates": dict(positions=np.zeros((10, 15, 2))),
     "no frames": dict(positions=np.zeros((0, 15, 3))),
@@ -144,6 +242,21 @@ BAD_CALLS = {
     "33-char description": dict(descriptions=DESCRIPTIONS[:-1] + ("d" * 33,)),
     "non-ASCII description": dict(descriptions=DESCRIPTIONS[:-1] + ("r\u00e9sum\u00e9",)),
     "description count": dict(descriptions=DESCRIPTIONS[:3]),
+    "first frame 0": dict(first_frame=0),
+    "first frame negative": dict(first_frame=-4),
+    "first frame fraction": dict(first_frame=1.5),
+    "first frame True": dict(first_frame=True),
+    "first frame past the header": dict(first_frame=65536),
+    "screen axis unknown": dict(screen=("+X", "up")),
+    "screen axes the same": dict(screen=("+Z", "-Z")),
+    "screen one axis": dict(screen=("+X",)),
+    "angles not a mapping": dict(angles=[np.zeros((5, 3))]),
+    "angle shape": dict(angles={"LKneeAngles": np.zeros((4, 3))}),
+    "angle infinite": dict(angles={"LKneeAngles": np.full((5, 3), np.inf)}),
+    "angle label too long": dict(angles={"LKneeAnglesXXXXXX": np.zeros((5, 3))}),
+    "angle label clashes": dict(angles={"lkjc": np.zeros((5, 3))}),
+    "angle labels clash": dict(angles={"LKneeAngles": np.zeros((5, 3)),
+                                       "LKNEEANGLES": np.zeros((5, 3))}),
     "no .c3d suffix": dict(name="motion.txt"),
     "missing directory": dict(name="nowhere/motion.c3d"),
     "target is a directory": dict(name="adir.c3d"),
@@ -152,35 +265,36 @@ BAD_CALLS = {
 
 @pytest.mark.parametrize("case", list(BAD_CALLS))
 def test_refusals_leave_the_directory_as_it_was(tmp_path, case):
-    call = BAD_CALLS[case]
+    call = dict(BAD_CALLS[case])
     existing = tmp_path / "motion.c3d"
     write_c3d(existing, _motion(5), 25)
     (tmp_path / "adir.c3d").mkdir()
-    before = _listing_safe(tmp_path)
-    positions = call.get("positions", _motion(5))
+    before = _listing(tmp_path)
+    positions = call.pop("positions", _motion(5))
     if isinstance(positions, str):
         positions = _motion(5)
-        positions[3, 2, 1] = np.inf
-    target = tmp_path / call.get("name", "motion.c3d")
+        positions[3, 2, 1] = np.inf if case == "infinite position" else 1e36
+    target = tmp_path / call.pop("name", "motion.c3d")
+    fps = call.pop("fps", 25)
     with pytest.raises(ArmsAnimationError) as err:
-        write_c3d(target, positions, call.get("fps", 25),
-                  labels=call.get("labels", LABELS),
-                  descriptions=call.get("descriptions", DESCRIPTIONS))
+        write_c3d(target, positions, fps, **call)
     assert "\n" not in str(err.value) and str(err.value)
-    assert _listing_safe(tmp_path) == before
+    assert _listing(tmp_path) == before
 
 
-def _listing_safe(folder):
-    return {p.name: (p.read_bytes() if p.is_file() else None) for p in folder.iterdir()}
-
-
-def test_messages_name_the_culprit(tmp_path):
-    with pytest.raises(ArmsAnimationError, match="LONGLABELXXXXXXXX"):
-        write_c3d(tmp_path / "m.c3d", _motion(2), 25, labels=LABELS[:-1] + ("LONGLABELXXXXXXXX",))
-    with pytest.raises(ArmsAnimationError, match="-3"):
-        write_c3d(tmp_path / "m.c3d", _motion(2), -3)
-    with pytest.raises(ArmsAnimationError, match="nowhere"):
-        write_c3d(tmp_path / "nowhere" / "m.c3d", _motion(2), 25)
+@pytest.mark.parametrize("call, culprit", [
+    (dict(labels=LABELS[:-1] + ("LONGLABELXXXXXXXX",)), "LONGLABELXXXXXXXX"),
+    (dict(fps=-3), "-3"),
+    (dict(name="nowhere/m.c3d"), "nowhere"),
+    (dict(first_frame=70000), "70000"),
+    (dict(screen=("+X", "+x")), "'\\+x'"),
+    (dict(angles={"RKneeAngles": np.zeros((2, 2))}), "RKneeAngles"),
+    (dict(angles={"lkjc": np.zeros((2, 3))}), "lkjc"),
+])
+def test_messages_name_the_culprit(tmp_path, call, culprit):
+    target = tmp_path / call.pop("name", "m.c3d")
+    with pytest.raises(ArmsAnimationError, match=culprit):
+        write_c3d(target, _motion(2), call.pop("fps", 25), **call)
 
 
 def test_unwritable_directory_is_refused(read_only_dir):
@@ -198,33 +312,36 @@ def test_written_files_get_ordinary_permissions(tmp_path):
     assert out.stat().st_mode & 0o777 == 0o666 & ~mask
 
 
-def test_failed_check_after_writing_keeps_old_file_and_no_temp(tmp_path, monkeypatch):
-    existing = tmp_path / "motion.c3d"
-    write_c3d(existing, _motion(5), 25)
-    before = _listing(tmp_path)
-
-    def broken(*args, **kwargs):
-        raise ArmsAnimationError("simulated read-back failure")
-
-    monkeypatch.setattr(c3d_writer, "_verify", broken)
-    with pytest.raises(ArmsAnimationError, match="simulated"):
-        write_c3d(existing, _motion(9, seed=1), 25)
-    assert _listing(tmp_path) == before
-
-
 def test_overwrites_an_existing_file_atomically(tmp_path):
     out = tmp_path / "motion.c3d"
     write_c3d(out, _motion(5), 25)
     write_c3d(out, _motion(8), 25)
-    assert ezc3d.c3d(str(out))["data"]["points"].shape[2] == 8
+    assert _ezc3d(out)["xyz"].shape[0] == 8
     assert [p.name for p in tmp_path.iterdir()] == ["motion.c3d"]
 
 
-def test_failure_to_create_the_temporary_file_is_one_clean_error(tmp_path, monkeypatch):
-    def refuse(*args, **kwargs):
-        raise PermissionError(13, "Permission denied")
+_FULL_DISK = """
+import resource, signal, sys
+import numpy as np
+from arms_animation.core.c3d import write_c3d
+from arms_animation.core.errors import ArmsAnimationError
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails with EFBIG
+resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
+try:
+    write_c3d(sys.argv[1], np.zeros((20_000, 15, 3)), 25)
+except ArmsAnimationError as exc:
+    print(exc)
+"""
 
-    monkeypatch.setattr(c3d_writer.tempfile, "mkstemp", refuse)
-    with pytest.raises(ArmsAnimationError, match="Permission denied"):
-        write_c3d(tmp_path / "m.c3d", _motion(2), 25)
-    assert list(tmp_path.iterdir()) == []
+
+@pytest.mark.skipif(sys.platform == "win32", reason="needs POSIX resource limits")
+def test_a_write_that_fails_midway_keeps_the_old_file_and_leaves_no_temporary(tmp_path):
+    existing = tmp_path / "motion.c3d"
+    write_c3d(existing, _motion(5), 25)
+    before = _listing(tmp_path)
+    run = subprocess.run([sys.executable, "-c", _FULL_DISK, str(existing)],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    message = run.stdout.strip()
+    assert "could not write" in message and "\n" not in message
+    assert _listing(tmp_path) == before

@@ -1,0 +1,137 @@
+"""The header and parameter section of the files we write: made by ezc3d, then fixed.
+
+ezc3d (1.7.2) stays the writer of these two sections, and every trap of it that
+the project stands between the user and is owned here (SPEC section 7):
+
+- a missing POINT:RATE aborts the interpreter: it is always set;
+- with no analog channels it writes ANALOG:RATE 0 (some readers divide by it)
+  and an empty ANALOG:BITS (BTK and Mokka warn): it is given a zero-channel
+  analog block sampled once per frame, and BITS 16;
+- it holds every frame as C++ objects (about 5 GB for 1,000,000 frames of 15
+  points, 8-11 s to write): it is given ONE frame, the frame counts are patched
+  here and :mod:`.writer` writes the data block with numpy;
+- it reads a file of more than 65,535 frames whole (to the end of the file)
+  only when the file has no ROTATION group: the ROTATION and EZC3D groups it
+  appends are dropped, from every file, so there is one layout;
+- a label over 255 characters makes an unreadable file: :mod:`.writer` refuses
+  labels over 16 before ezc3d is called.
+
+Dropping groups shortens the parameter section, and BTK (the library behind
+Mokka) checks its length: it adds up the bytes of the records it walks up to a
+zero name length (or up to the name of a record whose next-record pointer is 0)
+and warns unless ``ceil(bytes / 512)`` equals the block count in the section's
+third byte (``btkC3DFileIO.cpp``). So the last record kept points at a zero
+byte, the block count is that of the bytes up to and including it, and the data
+start (header word 9 and POINT:DATA_START) follows the shortened section.
+The section's bytes are located with :func:`.format.inspect_c3d`.
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..errors import ArmsAnimationError
+from .format import BLOCK, inspect_c3d
+
+HEADER_FRAME_LIMIT = 65535  # the header's frame fields are 16-bit
+_DROPPED = ("ROTATION", "EZC3D")
+_INT = 2  # parameter type codes
+_FLOAT = 4
+_TEXT = -1
+
+
+def sections(tmp: str, *, labels: Sequence[str], descriptions: Sequence[str], fps: float,
+             frames: int, first_frame: int, screen: tuple[str, str],
+             angles: Sequence[str]) -> bytes:
+    """Header and parameter section for ``frames`` float frames, whole 512-byte blocks.
+
+    ezc3d writes a one-frame file to ``tmp`` (scratch; the caller overwrites it);
+    the bytes before its data block come back fixed for the real frame count.
+    The data block is to follow at once: ``len(result)`` is its byte offset.
+    """
+    c = _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles)
+    try:
+        c.write(tmp)
+    except Exception as exc:  # ezc3d raises assorted C++-derived errors
+        raise ArmsAnimationError(f"ezc3d could not write the parameters ({exc})") from None
+    s = inspect_c3d(tmp)
+    with open(tmp, "rb") as fh:
+        raw = bytearray(fh.read(s.data_start))
+    return bytes(_fix(raw, s, frames, first_frame))
+
+
+def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles):
+    import ezc3d
+
+    points = len(labels)
+    c = ezc3d.c3d()
+    c["data"]["points"] = np.zeros((4, points, 1))
+    c["data"]["meta_points"]["residuals"] = np.zeros((1, points, 1))
+    c["data"]["analogs"] = np.zeros((1, 0, 1))
+    par = c["parameters"]
+    point = par["POINT"]
+    point["RATE"]["value"] = np.array([fps])
+    point["LABELS"]["value"] = list(labels)
+    point["DESCRIPTIONS"]["value"] = list(descriptions)
+    point["UNITS"]["value"] = ["mm"]
+
+    def put(group: str, name: str, kind: int, value) -> None:
+        if group not in par:
+            par[group] = {"__METADATA__": {"DESCRIPTION": "", "IS_LOCKED": False}}
+        par[group][name] = {"type": kind, "description": "", "is_locked": False, "value": value}
+
+    put("POINT", "X_SCREEN", _TEXT, [screen[0]])
+    put("POINT", "Y_SCREEN", _TEXT, [screen[1]])
+    if angles:
+        put("POINT", "ANGLES", _TEXT, list(angles))
+        put("POINT", "ANGLE_UNITS", _TEXT, ["deg"])
+    last = first_frame + frames - 1
+    if last > HEADER_FRAME_LIMIT:
+        put("POINT", "LONG_FRAMES", _FLOAT, np.array([float(frames)]))
+    put("ANALOG", "BITS", _INT, np.array([16]))
+    put("ANALOG", "FORMAT", _TEXT, ["SIGNED"])
+    put("TRIAL", "ACTUAL_START_FIELD", _INT, np.array(_words(first_frame)))
+    put("TRIAL", "ACTUAL_END_FIELD", _INT, np.array(_words(last)))
+    return c
+
+
+def _words(value: int) -> list[int]:
+    """Two 16-bit words, low first, as signed numbers (ezc3d's INT is signed)."""
+    return [int(np.int16(np.uint16(value & 0xFFFF))), int(np.int16(np.uint16(value >> 16)))]
+
+
+def _fix(raw: bytearray, s, frames: int, first_frame: int) -> bytearray:
+    """Drop ezc3d's own groups, end the section BTK's way, patch counts and data start."""
+    start = (raw[0] - 1) * BLOCK  # the parameter section
+    cut = next((i for i, (_, grp) in enumerate(s.layout) if grp in _DROPPED), len(s.layout))
+    if cut == 0 or any(grp not in _DROPPED for _, grp in s.layout[cut:]):
+        raise ArmsAnimationError("unexpected parameter layout from ezc3d")
+    last = s.layout[cut - 1][0]
+    name_end = last + 2 + abs(struct.unpack_from("<b", raw, last)[0])
+    pointer = struct.unpack_from("<H", raw, name_end)[0]
+    end = name_end + pointer  # where the last record kept says the next one starts
+    if pointer == 0 or end >= len(raw):
+        raise ArmsAnimationError("unexpected parameter layout from ezc3d")
+    blocks = math.ceil((end + 1 - start) / BLOCK)  # the terminator byte counts (BTK)
+    raw[end:] = bytes(start + blocks * BLOCK - end)  # terminator and padding: zeros
+    raw[start + 2] = blocks
+    data_block = raw[0] + blocks
+    header_last = min(first_frame + frames - 1, HEADER_FRAME_LIMIT)
+    struct.pack_into("<HH", raw, 6, first_frame, header_last)
+    struct.pack_into("<H", raw, 16, data_block)
+    _put_int(raw, s, "FRAMES", min(frames, HEADER_FRAME_LIMIT))
+    _put_int(raw, s, "DATA_START", data_block)
+    return raw
+
+
+def _put_int(raw: bytearray, s, name: str, value: int) -> None:
+    """Overwrite the one 16-bit value of POINT:``name`` (read as unsigned by readers)."""
+    p = s.get("POINT", name)
+    if p is None or p.type != _INT or len(p.data) != 2:
+        raise ArmsAnimationError(f"unexpected POINT:{name} from ezc3d")
+    at = p.offset + 2 + len(p.name) + 2 + 2 + len(p.dims)
+    struct.pack_into("<H", raw, at, value)
