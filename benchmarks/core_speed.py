@@ -12,6 +12,7 @@ import platform
 import subprocess
 import sys
 import tempfile
+import time
 
 import ezc3d
 import numpy as np
@@ -94,27 +95,50 @@ from arms_animation.core import pipeline
 animation = pipeline.build("bending", frames=1_000_000)
 assert animation.positions.shape == (1_000_000, 15, 3)
 """
-_REPORT = """
-import re
-status = open("/proc/self/status").read()
-print(int(re.search(r"VmHWM:\\s+(\\d+)", status).group(1)))
+
+
+# A tiny launcher spawns the measured process and reports its rusage: a child's
+# ru_maxrss also counts the pages it had before exec, so it must not be forked
+# from this (large) interpreter; the launcher's own few MB are below any figure.
+_LAUNCH = """
+import os, sys
+pid = os.posix_spawn(sys.argv[1], sys.argv[1:], os.environ)
+_, status, usage = os.wait4(pid, 0)
+print(usage.ru_maxrss, os.waitstatus_to_exitcode(status))
 """
 
 
+def _peak_mb(cmd: list[str]) -> float:
+    """Peak resident memory (ru_maxrss) of one whole fresh process, in MB."""
+    run = subprocess.run([sys.executable, "-c", _LAUNCH, *cmd], capture_output=True,
+                         text=True, check=True)
+    kb, code = run.stdout.split()[-2:]
+    if int(code):
+        raise RuntimeError(f"{cmd[:4]} failed: {run.stderr[-300:]}")
+    return int(kb) / 1024  # kB on Linux
+
+
 def peak_memory() -> None:
-    """High-water resident memory of a fresh interpreter (VmHWM starts anew at exec)."""
-    if not os.path.exists("/proc/self/status"):
-        print("peak memory: not measured (needs Linux /proc)")
+    """Peak memory of whole fresh processes, each against the interpreter with numpy alone."""
+    if not hasattr(os, "posix_spawn"):
+        print("peak memory: not measured (needs POSIX posix_spawn and wait4)")
         return
-    peaks = []
-    for body in ("import numpy", _PEAK):
-        run = subprocess.run([sys.executable, "-c", body + _REPORT], capture_output=True,
-                             text=True, check=True)
-        peaks.append(int(run.stdout.split()[-1]) / 1024)
-    base_mb, peak_mb = peaks
+    base_mb = _peak_mb([sys.executable, "-c", "import numpy"])
+    built_mb = _peak_mb([sys.executable, "-c", _PEAK])
+    with tempfile.TemporaryDirectory() as folder:
+        out = os.path.join(folder, "million.c3d")
+        generate = [sys.executable, "-m", "arms_animation", "generate", "lifting", "-o", out,
+                    "--frames", "1000000"]
+        start = time.perf_counter()
+        whole_mb = _peak_mb(generate)
+        seconds = time.perf_counter() - start
+        size_mb = os.path.getsize(out) / 1024**2
     print(f"peak memory, 1,000,000-frame motion built (articulations + positions): "
-          f"{peak_mb:.0f} MB (interpreter with numpy alone: {base_mb:.0f} MB; target < 2048: "
-          f"{verdict(peak_mb < 2048)})")
+          f"{built_mb:.0f} MB (interpreter with numpy alone: {base_mb:.0f} MB; target < 2048: "
+          f"{verdict(built_mb < 2048)})")
+    print(f"peak memory of the whole `generate lifting --frames 1000000` process: "
+          f"{whole_mb:.0f} MB, {seconds:.1f} s, writing {size_mb:.0f} MB of C3D (numpy alone: "
+          f"{base_mb:.0f} MB; target < 2048: {verdict(whole_mb < 2048)})")
 
 
 def main() -> None:
