@@ -140,9 +140,9 @@ def _verify(tmp: str, target: str, frames: int, points: int, fps: float,
     except ArmsAnimationError as exc:
         raise ArmsAnimationError(f"{target}: written file failed its check ({exc})") from None
     size = s.data_start + frames * s.frame_bytes
-    if s.frame_count != frames or s.point_count != points or s.size != size + (-size % BLOCK) \
-            and s.size != size or not math.isclose(s.rate, fps, rel_tol=1e-6) \
-            or s.first_frame != first_frame:
+    if s.frame_count != frames or s.point_count != points \
+            or s.size not in (size, size + (-size % BLOCK)) \
+            or not math.isclose(s.rate, fps, rel_tol=1e-6) or s.first_frame != first_frame:
         raise ArmsAnimationError(
             f"{target}: written file does not read back whole ({s.frame_count} of {frames} "
             f"frames, {s.point_count} of {points} points); nothing was written")
