@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from btk_check import BTKRefuses, btk_warnings
 
-from arms_animation.core.c3d import write_c3d
+from arms_animation.core.c3d import read_c3d, write_c3d
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.skeleton import DESCRIPTIONS, LABELS
 
@@ -65,6 +65,17 @@ def _c3d_package(path) -> dict:
                 "strings": {k: [s.strip() for s in v] for k, v in strings.items()}}
 
 
+def _ours(path) -> dict:
+    """The same as our own reader reads it (its metres shown in mm, like the others)."""
+    r = read_c3d(path)
+    assert r.warnings == ()
+    xyz = r.points.copy()
+    markers = np.array([t == "marker" for t in r.types])
+    xyz[:, markers] *= 1000.0
+    return {"labels": list(r.labels), "first_frame": r.first_frame, "rate": r.rate, "xyz": xyz,
+            "types": r.types, "units": r.units, "screen": (r.x_screen, r.y_screen)}
+
+
 def _expected(pos: np.ndarray, angles: dict | None = None) -> np.ndarray:
     """What every reader must see: millimetres, then degrees, NaN wherever a sample is invalid."""
     mm = np.where(np.isnan(pos).any(axis=2)[..., None], np.nan, pos * 1000.0)
@@ -82,11 +93,14 @@ def _check_readers(path, pos: np.ndarray, fps: float, labels=LABELS, angles=None
                    first_frame: int = 1) -> None:
     want = _expected(pos, angles)
     names = list(labels) + list(angles or {})
-    for seen in (_ezc3d(path), _c3d_package(path)):
+    ours = _ours(path)
+    for seen in (_ezc3d(path), _c3d_package(path), ours):
         assert seen["labels"] == names
         assert seen["first_frame"] == first_frame
         assert seen["rate"] == pytest.approx(fps)
         assert _same(seen["xyz"], want)
+    kinds = len(labels) * [("marker", "mm")] + len(angles or {}) * [("angle", "deg")]
+    assert list(zip(ours["types"], ours["units"], strict=True)) == kinds
     assert btk_warnings(path) == []
 
 
@@ -149,6 +163,7 @@ def test_first_frame_and_screen_axes_are_written(tmp_path):
     assert (point["X_SCREEN"]["value"], point["Y_SCREEN"]["value"]) == (["-Z"], ["+Y"])
     strings = _c3d_package(out)["strings"]
     assert (strings["X_SCREEN"], strings["Y_SCREEN"]) == (["-Z"], ["+Y"])
+    assert _ours(out)["screen"] == ("-Z", "+Y")
 
 
 def _long(frames: int, points: int = 2) -> np.ndarray:
@@ -165,6 +180,15 @@ def test_long_files_read_back_whole_without_a_btk_warning(tmp_path, frames):
     write_c3d(out, pos, 100, labels=["A", "B"], descriptions=["", ""])
     _check_readers(out, pos, 100, labels=["A", "B"])
     assert _c3d_package(out)["frame_count"] == frames
+
+
+@pytest.mark.parametrize("first, frames", [(100, 70_000), (60_000, 10_000), (65_535, 3)])
+def test_a_range_past_the_header_field_reads_back_whole(tmp_path, first, frames):
+    """The header's 16-bit last frame cannot hold the range: TRIAL:ACTUAL_*_FIELD do."""
+    pos = _long(frames)
+    out = tmp_path / "late.c3d"
+    write_c3d(out, pos, 100, labels=["A", "B"], descriptions=["", ""], first_frame=first)
+    _check_readers(out, pos, 100, labels=["A", "B"], first_frame=first)
 
 
 def test_very_long_motion_reads_back_whole(tmp_path):
@@ -323,7 +347,7 @@ def test_overwrites_an_existing_file_atomically(tmp_path):
 _FULL_DISK = """
 import resource, signal, sys
 import numpy as np
-from arms_animation.core.c3d import write_c3d
+from arms_animation.core.c3d import read_c3d, write_c3d
 from arms_animation.core.errors import ArmsAnimationError
 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails with EFBIG
 resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))

@@ -1,7 +1,9 @@
 """C3D: the format (header, parameter section, processor types), reading and writing.
 
 The format is decoded once, in :mod:`.format`; :mod:`.reader` turns it into a
-:class:`Recording`; :mod:`.writer` owns the traps of ezc3d, the writer.
+:class:`Recording`; :mod:`.ezc3d_traps` has ezc3d (the writer) write the header
+and parameters and owns its traps; :mod:`.writer` checks the input, writes the
+data block and makes the write atomic.
 """
 
 from .reader import Recording, read_c3d

@@ -8,8 +8,10 @@ the project stands between the user and is owned here (SPEC section 7):
   and an empty ANALOG:BITS (BTK and Mokka warn): it is given a zero-channel
   analog block sampled once per frame, and BITS 16;
 - it holds every frame as C++ objects (about 5 GB for 1,000,000 frames of 15
-  points, 8-11 s to write): it is given ONE frame, the frame counts are patched
-  here and :mod:`.writer` writes the data block with numpy;
+  points, 8-11 s to write): it writes a consistent file of ONE frame, every
+  field that depends on the frame count is patched here (header words 4, 5
+  and 9, POINT:FRAMES, DATA_START, LONG_FRAMES, TRIAL:ACTUAL_END_FIELD) and
+  :mod:`.writer` writes the data block with numpy;
 - it reads a file of more than 65,535 frames whole (to the end of the file)
   only when the file has no ROTATION group: the ROTATION and EZC3D groups it
   appends are dropped, from every file, so there is one layout;
@@ -89,14 +91,18 @@ def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles):
     if angles:
         put("POINT", "ANGLES", _TEXT, list(angles))
         put("POINT", "ANGLE_UNITS", _TEXT, ["deg"])
-    last = first_frame + frames - 1
-    if last > HEADER_FRAME_LIMIT:
-        put("POINT", "LONG_FRAMES", _FLOAT, np.array([float(frames)]))
+    if _is_long(frames, first_frame):  # its value, like every count, is patched by _fix
+        put("POINT", "LONG_FRAMES", _FLOAT, np.array([1.0]))
     put("ANALOG", "BITS", _INT, np.array([16]))
     put("ANALOG", "FORMAT", _TEXT, ["SIGNED"])
     put("TRIAL", "ACTUAL_START_FIELD", _INT, np.array(_words(first_frame)))
-    put("TRIAL", "ACTUAL_END_FIELD", _INT, np.array(_words(last)))
+    put("TRIAL", "ACTUAL_END_FIELD", _INT, np.array(_words(first_frame)))  # one frame
     return c
+
+
+def _is_long(frames: int, first_frame: int) -> bool:
+    """The header's last-frame field cannot hold the last frame."""
+    return first_frame + frames - 1 > HEADER_FRAME_LIMIT
 
 
 def _words(value: int) -> list[int]:
@@ -120,18 +126,22 @@ def _fix(raw: bytearray, s, frames: int, first_frame: int) -> bytearray:
     raw[end:] = bytes(start + blocks * BLOCK - end)  # terminator and padding: zeros
     raw[start + 2] = blocks
     data_block = raw[0] + blocks
-    header_last = min(first_frame + frames - 1, HEADER_FRAME_LIMIT)
-    struct.pack_into("<HH", raw, 6, first_frame, header_last)
+    last_frame = first_frame + frames - 1
+    struct.pack_into("<HH", raw, 6, first_frame, min(last_frame, HEADER_FRAME_LIMIT))
     struct.pack_into("<H", raw, 16, data_block)
-    _put_int(raw, s, "FRAMES", min(frames, HEADER_FRAME_LIMIT))
-    _put_int(raw, s, "DATA_START", data_block)
+    _put(raw, s, "POINT", "FRAMES", "<H", min(frames, HEADER_FRAME_LIMIT))
+    _put(raw, s, "POINT", "DATA_START", "<H", data_block)
+    _put(raw, s, "TRIAL", "ACTUAL_END_FIELD", "<HH", last_frame & 0xFFFF, last_frame >> 16)
+    if _is_long(frames, first_frame):
+        _put(raw, s, "POINT", "LONG_FRAMES", "<f", float(frames))
     return raw
 
 
-def _put_int(raw: bytearray, s, name: str, value: int) -> None:
-    """Overwrite the one 16-bit value of POINT:``name`` (read as unsigned by readers)."""
-    p = s.get("POINT", name)
-    if p is None or p.type != _INT or len(p.data) != 2:
-        raise ArmsAnimationError(f"unexpected POINT:{name} from ezc3d")
+def _put(raw: bytearray, s, group: str, name: str, fmt: str, *values) -> None:
+    """Overwrite the values of one parameter record in place (same size, same type)."""
+    p = s.get(group, name)
+    if p is None or len(p.data) != struct.calcsize(fmt):
+        raise ArmsAnimationError(f"unexpected {group}:{name} from ezc3d")
+    # record: name length, group id, name, next-record pointer, type, dimensions, values
     at = p.offset + 2 + len(p.name) + 2 + 2 + len(p.dims)
-    struct.pack_into("<H", raw, at, value)
+    struct.pack_into(fmt, raw, at, *values)

@@ -8,8 +8,9 @@ data block with numpy and makes the write atomic.
 
 Everything is checked before ezc3d is called, because ezc3d 1.7.2 aborts the
 interpreter on some bad input and silently writes unreadable files on other.
-The file is written next to the target under a temporary name, read back, and
-only then moved onto the target, so a failure never leaves a partial file or
+The file is written next to the target under a temporary name, read back by
+:func:`.format.inspect_c3d` (every frame there, no warning), and only then
+moved onto the target, so a failure never leaves a partial file or
 damages an existing one.
 
 Frames: the header's frame fields are 16-bit. Beyond them the range goes in
@@ -134,11 +135,14 @@ def _umask() -> int:
 
 def _verify(tmp: str, target: str, frames: int, points: int, fps: float,
             first_frame: int) -> None:
-    """Cheap read-back of our own header and parameters: every frame must be there."""
+    """Our reader's reading of the header and parameters: every frame there, no warning."""
     try:
         s = inspect_c3d(tmp)
     except ArmsAnimationError as exc:
         raise ArmsAnimationError(f"{target}: written file failed its check ({exc})") from None
+    if s.warnings:
+        raise ArmsAnimationError(f"{target}: written file reads with a warning "
+                                 f"({s.warnings[0]}); nothing was written")
     size = s.data_start + frames * s.frame_bytes
     if s.frame_count != frames or s.point_count != points \
             or s.size not in (size, size + (-size % BLOCK)) \
