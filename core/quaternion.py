@@ -187,3 +187,17 @@ def same_hemisphere(q: ArrayLike, axis: int = 0) -> np.ndarray:
     signs = np.concatenate((np.ones((1,) + flips.shape[1:]), np.where(flips, -1.0, 1.0)))
     signs = np.cumprod(signs, axis=0)
     return np.moveaxis(q * signs[..., None], 0, axis)
+
+
+def between(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+    """The shortest rotation taking unit ``a`` to ``b`` (a half-turn across ``a`` if opposite)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    a, b = np.broadcast_arrays(a, b)
+    half = a + b
+    length = np.linalg.norm(half, axis=-1, keepdims=True)
+    opposite = length < 1e-9
+    half = np.where(opposite, 0.0, half / np.maximum(length, 1e-300))
+    q = np.concatenate((np.sum(half * a, axis=-1, keepdims=True), np.cross(a, half)), axis=-1)
+    pivot = np.cross(a, np.where(np.abs(a[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]))
+    pivot = pivot / np.maximum(np.linalg.norm(pivot, axis=-1, keepdims=True), 1e-300)
+    return np.where(opposite, np.concatenate((np.zeros_like(length), pivot), axis=-1), q)

@@ -158,3 +158,15 @@ def test_component_form_is_the_matrix_algebra(p, q, v):
                        atol=1e-9)
     assert np.allclose(quat.multiply(p, q), product) and np.allclose(
         quat.rotate(q, v), quat.to_matrix(q) @ v, atol=1e-9)
+
+
+@given(vectors, vectors)
+def test_between_is_the_shortest_turn_from_a_to_b(a, b):
+    if np.linalg.norm(a) < 1e-3 or np.linalg.norm(b) < 1e-3:
+        return
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    q = quat.between(a, b)
+    assert np.isclose(quat.norm(q), 1.0)
+    assert np.allclose(quat.rotate(q, a), b, atol=1e-7)
+    _, angle = quat.to_axis_angle(q)
+    assert np.isclose(angle, np.arccos(np.clip(a @ b, -1, 1)), atol=1e-6)

@@ -1,0 +1,307 @@
+"""Fit the tree to a recording (SPEC section 11): joint centres -> offsets -> articulations.
+
+The closed form, every frame at once: the two rigid clusters (``back`` with
+the hips and ``neck``; ``neck`` with the head and shoulders) by a least-squares
+rigid fit of their templates (Horn's quaternion form of the Kabsch fit); each
+hip and shoulder by the swing that aims its segment from the fitted joint at
+the measured child and the twist that puts the grandchild in the hinge's
+plane; knees and elbows as pure X hinges, signed. The result is an ordinary
+``Animation`` with the root translation and a validity mask.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import limits
+from . import quaternion as quat
+from .filters import fill_gaps as _fill_gaps
+from .filters import lowpass as _lowpass
+from .model import positions
+from .pipeline import Animation
+from .skeleton import CHILDREN, INDEX, LABELS, NODES
+from .subject import CLUSTERS, Subject, from_centres, spread, stature
+
+X, Y = np.eye(3)[0], np.eye(3)[1]
+STRAIGHT = np.radians(2.0)  # below this bend a limb's plane is undefined (SPEC 11: 2 deg best)
+BENT = np.radians(20.0)  # above it the hinge's side is plain: sets the twist's reference
+LIMBS = tuple((f"{s}_{a}", f"{s}_{b}", f"{s}_{c}") for s in ("left", "right")
+              for a, b, c in (("hip", "knee", "ankle"), ("shoulder", "elbow", "wrist")))
+_STAND_IN = 0.01  # weight of the stand-in direction: it settles only what the points leave open
+LIMB_JOINTS = tuple(n for limb in LIMBS for n in limb)  # the 12 of the error targets
+
+
+@dataclass(frozen=True)
+class FitResult:
+    animation: Animation
+    centres: object  # JointCentres: the measured joint centres
+    report: dict = field(default_factory=dict)
+
+
+def fit(recording, *, markers: str = "auto", static=None, marker_diameter: float | None = None,
+        refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
+        clamp: bool = False) -> FitResult:
+    """Fit a ``Recording``; ``static``: a standing trial of the same subject for the offsets."""
+    from .joint_centres import joint_centres
+
+    centres = joint_centres(recording, markers, marker_diameter)
+    static_centres = None if static is None else joint_centres(static, markers, marker_diameter)
+    options = {"markers": markers, "static": None if static is None else static.path,
+               "marker_diameter": marker_diameter}
+    return fit_centres(centres, recording.rate, first_frame=recording.first_frame,
+                       screen=(recording.x_screen, recording.y_screen), name=recording.path,
+                       static=static_centres, refine=refine, fill_gaps=fill_gaps,
+                       lowpass=lowpass, clamp=clamp, options=options)
+
+
+def fit_centres(centres, rate: float, *, first_frame: int = 1,
+                screen: tuple[str, str] = ("+X", "+Z"), name: str = "recording", static=None,
+                refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
+                clamp: bool = False, options: dict | None = None) -> FitResult:
+    """The fit of measured ``JointCentres`` (``positions`` (frames, 15, 3) m, ``forward``)."""
+    measured = np.asarray(centres.positions, dtype=float)
+    forward = None if centres.forward is None else np.asarray(centres.forward, dtype=float)
+    warnings = list(centres.warnings)
+    work, filled = _fill_gaps(measured, fill_gaps)
+    if forward is not None:
+        forward = _fill_gaps(forward, fill_gaps)[0]
+    if lowpass:
+        work = _lowpass(work, lowpass, rate)
+        if forward is not None:
+            forward = _unit(_lowpass(forward, lowpass, rate))
+    subject = from_centres(work if static is None else static.positions)
+    if static is not None:
+        subject = Subject(subject.offsets, subject.lengths, spread(work, subject.lengths),
+                          subject.warnings)
+    warnings += subject.warnings
+    articulations, root = closed_form(work, subject.offsets, forward)
+    if refine:
+        from .refine import refine as _refine
+
+        articulations, root = _refine(articulations, root, work, subject.offsets)
+    out_of_range = _out_of_range(articulations, rate, first_frame)
+    if clamp:
+        articulations = _clamp(articulations)
+    fitted = positions(articulations, subject.offsets, root)
+    valid = np.all(np.isfinite(fitted), axis=2)
+    fitted[~valid] = np.nan
+    animation = Animation(str(name), float(rate), stature(subject.offsets), articulations, fitted,
+                          subject.offsets, tuple(warnings), root=root, valid=valid,
+                          first_frame=int(first_frame), screen=tuple(screen))
+    settings = dict(options or {})
+    settings.update(refine=bool(refine), fill_gaps=int(fill_gaps), lowpass=float(lowpass),
+                    clamp=bool(clamp))
+    report = error_report(measured, fitted, subject, centres, warnings, out_of_range,
+                          settings, filled)
+    return FitResult(animation, centres, report)
+
+
+def closed_form(centres: np.ndarray, node_offsets: np.ndarray,
+                forward: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Articulations ``(frames, 15, 4)`` (NaN where unknown) and the root ``(frames, 3)``."""
+    frames = len(centres)
+    art = quat.identity((frames, len(NODES)))
+    back = [INDEX[n] for n in ("back", *CLUSTERS["back"])]
+    q_back, root = rigid_fit(node_offsets[back], centres[:, back], centred=True)
+    art[:, INDEX["back"]] = q_back
+    neck_at = root + quat.rotate(q_back, node_offsets[INDEX["neck"]])
+    g_neck = _neck_cluster(centres, node_offsets, q_back, neck_at, forward)
+    art[:, INDEX["neck"]] = quat.multiply(quat.conjugate(q_back), g_neck)
+    turns = {"back": q_back, "neck": g_neck}
+    places = {"back": root, "neck": neck_at}
+    for joint, child, grand in LIMBS:
+        parent = "back" if joint.endswith("hip") else "neck"
+        at = places[parent] + quat.rotate(turns[parent], node_offsets[INDEX[joint]])
+        art[:, INDEX[joint]], art[:, INDEX[child]] = limb(
+            turns[parent], at, centres[:, INDEX[child]], centres[:, INDEX[grand]],
+            node_offsets[INDEX[child]], node_offsets[INDEX[grand]], _hinge_sign(child))
+    return art, root
+
+
+def rigid_fit(template: np.ndarray, measured: np.ndarray, weights: np.ndarray | None = None,
+              centred: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """The rotation (and, ``centred``, translation) taking ``template`` ``(k, 3)`` (or
+    ``(frames, k, 3)``) onto ``measured`` ``(frames, k, 3)`` in least squares, per frame.
+
+    Horn's closed form (1987): the rotation is the eigenvector of the largest
+    eigenvalue of a 4x4 matrix built from the cross-covariance, the same optimum
+    as Kabsch's SVD. NaN points are left out; a frame with too few points is NaN.
+    """
+    template = np.broadcast_to(template, measured.shape)
+    known = np.all(np.isfinite(measured), axis=-1) & np.all(np.isfinite(template), axis=-1)
+    w = known.astype(float) if weights is None else np.where(known, weights, 0.0)
+    m = np.where(known[..., None], measured, 0.0)
+    t = np.where(known[..., None], template, 0.0)
+    total = np.maximum(w.sum(axis=1), 1e-300)[:, None]
+    if centred:
+        ct = np.einsum("fk,fki->fi", w, t) / total
+        cm = np.einsum("fk,fki->fi", w, m) / total
+        t, m = t - ct[:, None], m - cm[:, None]
+    s = np.einsum("fk,fka,fkb->fab", w, t, m)
+    sxx, sxy, sxz = s[:, 0, 0], s[:, 0, 1], s[:, 0, 2]
+    syx, syy, syz = s[:, 1, 0], s[:, 1, 1], s[:, 1, 2]
+    szx, szy, szz = s[:, 2, 0], s[:, 2, 1], s[:, 2, 2]
+    n = np.stack((
+        np.stack((sxx + syy + szz, syz - szy, szx - sxz, sxy - syx), -1),
+        np.stack((syz - szy, sxx - syy - szz, sxy + syx, szx + sxz), -1),
+        np.stack((szx - sxz, sxy + syx, syy - sxx - szz, syz + szy), -1),
+        np.stack((sxy - syx, szx + sxz, syz + szy, szz - sxx - syy), -1)), axis=-2)
+    q = np.linalg.eigh(n)[1][..., -1]
+    q = np.where(q[:, :1] < 0, -q, q)
+    enough = np.count_nonzero(w > 0, axis=1) >= (3 if centred else 2)
+    q[~enough] = np.nan
+    shift = cm - quat.rotate(q, ct) if centred else np.zeros((len(q), 3))
+    return q, shift
+
+
+def _neck_cluster(centres, node_offsets, q_back, neck_at, forward) -> np.ndarray:
+    """The neck cluster's global rotation about the fitted ``neck``.
+
+    Where the head (or a shoulder) is missing, a forward direction stands in
+    for it: the thorax markers' where they exist, else ``back``'s forward, each
+    against its average direction in the cluster's frame over the whole frames.
+    """
+    members = [INDEX[n] for n in CLUSTERS["neck"]]
+    template = node_offsets[members]
+    relative = centres[:, members] - neck_at[:, None]
+    g = rigid_fit(template, relative)[0]
+    partial = ~np.all(np.isfinite(relative), axis=(1, 2)) & np.isfinite(neck_at).all(axis=1)
+    if not partial.any():
+        return g
+    whole = np.isfinite(g).all(axis=1) & ~partial
+    scale = np.linalg.norm(template[0])
+    back_forward = quat.rotate(q_back, Y)
+    sources = [back_forward] if forward is None else [forward, back_forward]
+    stand_in = np.full((len(g), 3), np.nan)
+    stand_template = np.full((len(g), 3), np.nan)
+    for source in reversed(sources):  # the thorax markers, where they exist, win
+        local = quat.rotate(quat.conjugate(g[whole]), source[whole])
+        local = local[np.isfinite(local).all(axis=1)]
+        typical = _unit(np.median(local, axis=0)) if len(local) else Y
+        usable = partial & np.isfinite(source).all(axis=1)
+        stand_in[usable] = source[usable]
+        stand_template[usable] = typical
+    rows = np.flatnonzero(partial)
+    points = np.concatenate((relative[rows], scale * stand_in[rows, None]), axis=1)
+    templates = np.concatenate((np.broadcast_to(template, (len(rows), 3, 3)),
+                                scale * stand_template[rows, None]), axis=1)
+    weights = np.concatenate((np.ones((len(rows), 3)), np.full((len(rows), 1), _STAND_IN)), 1)
+    g[rows] = rigid_fit(templates, points, weights)[0]
+    return g
+
+
+def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign):
+    """A ball joint (hip, shoulder) and its hinge (knee, elbow), every frame at once.
+
+    The swing aims the segment from the fitted ``joint`` at the measured
+    ``child``; the twist turns the hinge's X axis normal to the plane of joint,
+    child and ``grand``. Where the limb is nearly straight the plane is
+    undefined and the twist is carried from the previous good frame (seeded
+    backward from the first). Of the two normals, the one that bends the hinge
+    forward (``sign``) is taken where the limb is clearly bent, elsewhere the
+    one nearer to the last clearly bent frame's: so a knee straightened a few
+    degrees past zero reads as negative flexion, not as a half-turn of the hip.
+    """
+    rest, rest2 = _unit(child_offset), _unit(grand_offset)
+    inverse = quat.conjugate(parent_turn)
+    aim = _unit(quat.rotate(inverse, child - joint))
+    swing = quat.between(rest, aim)
+    child_at = joint + np.linalg.norm(child_offset) * quat.rotate(parent_turn, aim)
+    onward = quat.rotate(inverse, grand - child_at)
+    normal = np.cross(aim, onward)
+    bend = np.arctan2(np.linalg.norm(normal, axis=1), np.sum(aim * onward, axis=1))
+    axis = sign * normal / np.maximum(np.linalg.norm(normal, axis=1), 1e-300)[:, None]
+    x = quat.rotate(swing, X)
+    twist = np.arctan2(np.sum(np.cross(x, axis) * aim, axis=1), np.sum(x * axis, axis=1))
+    with np.errstate(invalid="ignore"):
+        good, bent = bend >= STRAIGHT, bend >= BENT
+    reference = carry(twist, bent)
+    flip = np.abs(np.angle(np.exp(1j * (twist - reference)))) > np.pi / 2
+    twist = carry(np.where(flip, twist + np.pi, twist), good)
+    q = quat.multiply(quat.from_axis_angle(aim, twist), swing)
+    local = quat.rotate(quat.conjugate(q), onward)
+    flexion = np.arctan2(local @ np.cross(X, rest2), local @ rest2)
+    return q, quat.from_axis_angle(X, flexion)
+
+
+def carry(values: np.ndarray, good: np.ndarray, default: float = 0.0) -> np.ndarray:
+    """Each frame's value from the latest good frame at or before it (the first good one
+    before that); ``default`` everywhere when no frame is good."""
+    if not good.any():
+        return np.full_like(values, default)
+    index = np.where(good, np.arange(len(good)), -1)
+    index = np.maximum.accumulate(index)
+    index[index < 0] = np.argmax(good)
+    return values[index]
+
+
+def _hinge_sign(hinge: str) -> float:
+    """+1 where positive rotation about X is flexion (elbow), -1 where it is extension (knee)."""
+    spec = limits.joint_range(hinge)
+    return float(np.sign(np.cross(X, spec.rest) @ np.array(spec.front)))
+
+
+def _out_of_range(articulations, rate, first_frame) -> dict:
+    found = {}
+    for i, node in enumerate(NODES):
+        if limits.joint_range(node) is None or not CHILDREN[node]:
+            continue
+        rows = np.flatnonzero(np.isfinite(articulations[:, i]).all(axis=1))
+        bad = limits.violations(node, articulations[rows, i]) if len(rows) else {}
+        if bad:
+            first = min(bad)
+            found[node] = {"frames": len(bad), "first_frame": int(rows[first]) + first_frame,
+                           "first": bad[first]}
+    return found
+
+
+def _clamp(articulations: np.ndarray) -> np.ndarray:
+    out = articulations.copy()
+    for i, node in enumerate(NODES):
+        rows = np.flatnonzero(np.isfinite(out[:, i]).all(axis=1))
+        if limits.joint_range(node) is not None and len(rows):
+            out[rows, i] = limits.clamp(node, out[rows, i])
+    return out
+
+
+def error_report(measured, fitted, subject, centres, warnings, out_of_range, settings,
+                 filled) -> dict:
+    """The report of issue 7: per-joint and overall error (mm), segments, frames, options."""
+    distance = np.linalg.norm(fitted - measured, axis=2)  # NaN where either is missing
+    joints = {}
+    for i, label in enumerate(LABELS):
+        d = distance[:, i][np.isfinite(distance[:, i])]
+        if d.size:
+            joints[label] = {"rmse_mm": _mm(np.sqrt(np.mean(d**2))), "max_mm": _mm(d.max()),
+                             "frames": int(d.size)}
+    provided = np.isfinite(measured).all(axis=2).any(axis=0)
+    missing = ~np.all(np.isfinite(fitted), axis=2) & provided
+    limbs = distance[:, [INDEX[n] for n in LIMB_JOINTS]]
+    limbs = limbs[np.isfinite(limbs)]
+    every = distance[np.isfinite(distance)]
+    return {
+        "markers": centres.marker_set,
+        "rules": dict(centres.rules),
+        "approximate": sorted(centres.approximate),
+        "frames": int(len(measured)),
+        "fitted_frames": int(np.count_nonzero(~missing.any(axis=1))),
+        "left_out": {LABELS[i]: int(n) for i, n in enumerate(missing.sum(axis=0)) if n},
+        "rmse_mm": _mm(np.sqrt(np.mean(limbs**2))) if limbs.size else None,
+        "rmse_all_mm": _mm(np.sqrt(np.mean(every**2))) if every.size else None,
+        "joints": joints,
+        "segments": subject.segments(),
+        "out_of_range": out_of_range,
+        "filled_samples": int(filled),
+        "options": settings,
+        "warnings": list(warnings),
+    }
+
+
+def _mm(metres: float) -> float:
+    return round(float(metres) * 1000.0, 3)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)

@@ -1,0 +1,140 @@
+"""The fit (SPEC section 11): synthetic joint centres with known offsets and root, then samples."""
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from arms_animation.core import anthropometry, model, pipeline, skeleton
+from arms_animation.core import quaternion as quat
+from arms_animation.core.fit import fit_centres
+
+SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
+AT = skeleton.INDEX
+
+
+def centres(points, forward=None):
+    """Measured joint centres as ``joint_centres`` hands them over (the "joint-centres" set)."""
+    return SimpleNamespace(positions=points, forward=forward, warnings=(),
+                           marker_set="joint-centres", rules={}, approximate=frozenset())
+
+
+def subject_motion(frames=400, seed=1, neck_turn=0.3):
+    """A subject of unusual proportions walking about: every limb bent, twisted, moving."""
+    rng = np.random.default_rng(seed)
+    art = quat.normalize(rng.normal(size=(frames, 15, 4)))
+    art[:, AT["neck"]] = quat.from_axis_angle(rng.normal(size=(frames, 3)),
+                                             rng.uniform(0, neck_turn, frames))
+    for side in ("left", "right"):
+        art[:, AT[f"{side}_knee"]] = quat.from_axis_angle([1, 0, 0], -rng.uniform(0.1, 2, frames))
+        art[:, AT[f"{side}_elbow"]] = quat.from_axis_angle([1, 0, 0], rng.uniform(0.1, 2, frames))
+    offsets = anthropometry.offsets(1.6) + rng.uniform(-0.03, 0.03, (15, 3))
+    offsets[AT["back"]] = 0.0
+    offsets[AT["neck"], :2] = offsets[AT["head"], :2] = 0.0
+    for side in ("left", "right"):
+        offsets[AT[f"{side}_knee"]] = offsets[AT[f"{side}_ankle"]] = (0, 0, -0.41)
+        offsets[AT[f"{side}_elbow"]] = (0, 0.29, 0)
+        offsets[AT[f"{side}_wrist"]] = (0, 0.25, 0)
+    root = np.cumsum(rng.normal(scale=0.01, size=(frames, 3)), axis=0) + (0.5, 2.0, 1.0)
+    return model.positions(art, offsets, root), offsets
+
+
+@pytest.mark.parametrize("name", ["bending", "lifting"])
+def test_a_generated_motion_is_given_back_within_a_hundredth_of_a_millimetre(name):
+    animation = pipeline.build(name, stature=1.62)
+    turn = quat.from_axis_angle([0.3, 0.2, 1.0], 0.7)  # standing anywhere in the lab
+    articulations = animation.articulations.copy()
+    articulations[:, AT["back"]] = quat.multiply(turn, articulations[:, AT["back"]])
+    root = np.linspace((0.2, 1.0, 0.9), (1.2, 3.0, 1.0), animation.frames)
+    measured = model.positions(articulations, animation.offsets, root)
+    result = fit_centres(centres(measured), 25.0)
+    assert np.max(np.abs(result.animation.positions - measured)) < 1e-5
+    assert np.allclose(result.animation.root, root, atol=1e-8)
+    assert result.report["fitted_frames"] == animation.frames and result.report["rmse_mm"] < 0.01
+
+
+def test_any_subject_any_motion_is_given_back_with_its_segment_lengths():
+    measured, offsets = subject_motion()
+    result = fit_centres(centres(measured), 100.0)
+    assert np.max(np.abs(result.animation.positions - measured)) < 1e-5
+    lengths = np.linalg.norm(result.animation.offsets, axis=1)
+    assert np.allclose(lengths, np.linalg.norm(offsets, axis=1), atol=1e-9)
+    segments = result.report["segments"]
+    assert segments["LHJC-LKJC"] == {"length_mm": 410.0, "spread_mm": 0.0}
+    assert result.animation.valid.all()
+
+
+def test_the_fit_is_an_ordinary_animation_with_hinges_as_pure_x():
+    measured, _ = subject_motion(frames=50)
+    animation = fit_centres(centres(measured), 100.0, first_frame=7,
+                            screen=("+Y", "+Z")).animation
+    assert animation.first_frame == 7 and animation.screen == ("+Y", "+Z")
+    assert animation.fps == 100.0 and animation.articulations.shape == (50, 15, 4)
+    for hinge in ("left_knee", "right_knee", "left_elbow", "right_elbow"):
+        assert np.allclose(animation.articulations[:, AT[hinge], 2:], 0.0, atol=1e-12)
+    for leaf in ("head", "left_ankle", "right_wrist"):
+        assert np.allclose(animation.articulations[:, AT[leaf]], (1, 0, 0, 0))
+    again = model.positions(animation.articulations, animation.offsets, animation.root)
+    assert np.allclose(again, animation.positions)
+
+
+def test_a_knee_bent_backward_reads_as_negative_flexion_not_a_half_turn_of_the_hip():
+    frames = 60
+    art = quat.identity((frames, 15))
+    bend = np.radians(np.concatenate((np.linspace(40, -6, 30), np.linspace(-6, 40, 30))))
+    art[:, AT["left_knee"]] = quat.from_axis_angle([1, 0, 0], -bend)  # flexion is -X
+    measured = model.positions(art, anthropometry.offsets(), np.zeros((frames, 3)))
+    animation = fit_centres(centres(measured), 100.0).animation
+    hip = animation.articulations[:, AT["left_hip"]]
+    assert np.allclose(np.abs(hip[:, 0]), 1.0, atol=1e-9)  # no twist of the hip at all
+    knee = animation.articulations[:, AT["left_knee"]]
+    flexion = -2 * np.arctan2(knee[:, 1], knee[:, 0])
+    assert np.allclose(flexion, bend, atol=1e-9)
+
+
+def test_a_missing_centre_leaves_its_dependants_out_and_the_rest_fitted():
+    measured, _ = subject_motion(frames=100)
+    gappy = measured.copy()
+    gappy[10:20, AT["left_knee"]] = np.nan
+    result = fit_centres(centres(gappy), 100.0)
+    valid = result.animation.valid
+    assert not valid[10:20, [AT["left_knee"], AT["left_ankle"]]].any()
+    assert np.isnan(result.animation.positions[10:20, AT["left_ankle"]]).all()
+    others = [i for i in range(15) if i not in (AT["left_knee"], AT["left_ankle"])]
+    assert valid[:, others].all()
+    assert np.allclose(result.animation.positions[10:20, others], measured[10:20, others])
+    assert result.report["fitted_frames"] == 90
+    assert result.report["left_out"] == {"LKJC": 10, "LAJC": 10}
+
+
+def test_short_gaps_are_filled_when_asked_and_reported():
+    measured, _ = subject_motion(frames=100)
+    gappy = measured.copy()
+    gappy[10:14, AT["right_elbow"]] = np.nan
+    result = fit_centres(centres(gappy), 100.0, fill_gaps=5)
+    assert result.animation.valid.all() and result.report["fitted_frames"] == 100
+    assert result.report["filled_samples"] == 4 * 3
+    assert result.report["options"]["fill_gaps"] == 5
+
+
+def test_the_arms_survive_a_missing_head():
+    measured, _ = subject_motion(frames=200)
+    gappy = measured.copy()
+    gappy[50:80, AT["head"]] = np.nan
+    result = fit_centres(centres(gappy), 100.0)
+    arms = [AT[f"{s}_{j}"] for s in ("left", "right") for j in ("shoulder", "elbow", "wrist")]
+    assert result.animation.valid[:, arms].all()
+    error = np.linalg.norm(result.animation.positions - measured, axis=2)[50:80, arms]
+    assert error.max() < 0.003  # metres
+
+
+def test_out_of_range_motion_is_reported_not_refused_and_clamped_when_asked():
+    measured, _ = subject_motion(frames=100)  # random hips: far beyond the textbook ranges
+    result = fit_centres(centres(measured), 100.0, first_frame=11)
+    report = result.report["out_of_range"]
+    assert "left_hip" in report and report["left_hip"]["frames"] > 0
+    assert report["left_hip"]["first_frame"] >= 11 and "deg" in report["left_hip"]["first"]
+    clamped = fit_centres(centres(measured), 100.0, clamp=True)
+    assert clamped.report["options"]["clamp"] is True
+    assert clamped.report["rmse_mm"] > result.report["rmse_mm"]
