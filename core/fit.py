@@ -244,16 +244,17 @@ def _hinge_sign(hinge: str) -> float:
 
 
 def _out_of_range(articulations, rate, first_frame) -> dict:
+    """Per joint: how many frames leave the textbook range, and the first of them, in words."""
     found = {}
     for i, node in enumerate(NODES):
         if limits.joint_range(node) is None or not CHILDREN[node]:
             continue
         rows = np.flatnonzero(np.isfinite(articulations[:, i]).all(axis=1))
-        bad = limits.violations(node, articulations[rows, i]) if len(rows) else {}
-        if bad:
-            first = min(bad)
-            found[node] = {"frames": len(bad), "first_frame": int(rows[first]) + first_frame,
-                           "first": bad[first]}
+        bad = rows[limits.outside(node, articulations[rows, i])] if len(rows) else rows
+        if len(bad):
+            words = limits.violations(node, articulations[bad[:1], i])[0]
+            found[node] = {"frames": int(len(bad)), "first_frame": int(bad[0]) + first_frame,
+                           "first": words}
     return found
 
 

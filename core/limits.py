@@ -127,10 +127,25 @@ def _plane_limit(plane: np.ndarray, elevation: np.ndarray, spec: JointRange) -> 
 
 def violations(node: str, q: np.ndarray) -> dict[int, str]:
     """Which articulations of ``(n, 4)`` are out of range, and why; empty when all are within."""
-    spec = joint_range(node)
-    q = np.atleast_2d(q)
-    if spec is None:
+    found = _checks(node, np.atleast_2d(q))
+    if not found:
         return {}
+    bad = np.flatnonzero(np.logical_or.reduce([mask for mask, _ in found]))
+    return {int(i): "; ".join(say(i) for mask, say in found if mask[i]) for i in bad}
+
+
+def outside(node: str, q: np.ndarray) -> np.ndarray:
+    """``(n,)`` True where an articulation is out of range: ``violations`` without the words."""
+    q = np.atleast_2d(q)
+    found = _checks(node, q)
+    return np.logical_or.reduce([m for m, _ in found]) if found else np.zeros(len(q), bool)
+
+
+def _checks(node: str, q: np.ndarray) -> list:
+    """(mask, message for index i) for each way ``(n, 4)`` articulations leave the range."""
+    spec = joint_range(node)
+    if spec is None:
+        return []
     frame = _frame(node, spec)
     names = NAMES[node.removeprefix("left_").removeprefix("right_")]
     direction, twist = _decompose(q, frame)
@@ -162,8 +177,7 @@ def violations(node: str, q: np.ndarray) -> dict[int, str]:
         (twist < lateral - _TOLERANCE,
          lambda i: f"{names[5]} {-twist[i]:.1f} deg exceeds {-lateral:g}"),
     ]
-    bad = np.flatnonzero(np.logical_or.reduce([mask for mask, _ in found]))
-    return {int(i): "; ".join(say(i) for mask, say in found if mask[i]) for i in bad}
+    return found
 
 
 def _elevation(direction: np.ndarray, frame: _Frame, spec: JointRange):
