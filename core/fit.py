@@ -17,6 +17,7 @@ import numpy as np
 
 from . import limits
 from . import quaternion as quat
+from .angles import anatomy
 from .filters import fill_gaps as _fill_gaps
 from .filters import lowpass as _lowpass
 from .model import positions
@@ -207,7 +208,7 @@ def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign):
     rest, rest2 = _unit(child_offset), _unit(grand_offset)
     inverse = quat.conjugate(parent_turn)
     aim = _unit(quat.rotate(inverse, child - joint))
-    swing = quat.between(rest, aim)
+    swing = quat.arc(rest, aim)
     child_at = joint + np.linalg.norm(child_offset) * quat.rotate(parent_turn, aim)
     onward = quat.rotate(inverse, grand - child_at)
     normal = np.cross(aim, onward)
@@ -239,8 +240,8 @@ def carry(values: np.ndarray, good: np.ndarray, default: float = 0.0) -> np.ndar
 
 def _hinge_sign(hinge: str) -> float:
     """+1 where positive rotation about X is flexion (elbow), -1 where it is extension (knee)."""
-    spec = limits.joint_range(hinge)
-    return float(np.sign(np.cross(X, spec.rest) @ np.array(spec.front)))
+    kind = anatomy(hinge)
+    return float(np.sign(np.cross(X, kind.rest) @ np.array(kind.front, dtype=float)))
 
 
 def _out_of_range(articulations, rate, first_frame) -> dict:

@@ -189,15 +189,18 @@ def same_hemisphere(q: ArrayLike, axis: int = 0) -> np.ndarray:
     return np.moveaxis(q * signs[..., None], 0, axis)
 
 
-def between(a: ArrayLike, b: ArrayLike) -> np.ndarray:
-    """The shortest rotation taking unit ``a`` to ``b`` (a half-turn across ``a`` if opposite)."""
+def arc(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+    """The shortest rotation taking one unit vector ``a`` to each unit ``b`` (..., 3).
+
+    Opposite vectors have no unique shortest arc: the half turn about an axis
+    across ``a`` (across X where ``a`` is not close to X, else across Y) stands in.
+    """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    a, b = np.broadcast_arrays(a, b)
     half = a + b
     length = np.linalg.norm(half, axis=-1, keepdims=True)
-    opposite = length < 1e-9
-    half = np.where(opposite, 0.0, half / np.maximum(length, 1e-300))
-    q = np.concatenate((np.sum(half * a, axis=-1, keepdims=True), np.cross(a, half)), axis=-1)
-    pivot = np.cross(a, np.where(np.abs(a[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]))
-    pivot = pivot / np.maximum(np.linalg.norm(pivot, axis=-1, keepdims=True), 1e-300)
-    return np.where(opposite, np.concatenate((np.zeros_like(length), pivot), axis=-1), q)
+    opposite = length[..., 0] < 1e-9
+    half = np.where(opposite[..., None], 0.0, half / np.maximum(length, 1e-300))
+    q = np.concatenate((np.sum(half * a, axis=-1)[..., None], np.cross(a, half)), axis=-1)
+    pivot = np.cross(a, (1.0, 0.0, 0.0) if abs(a[0]) < 0.9 else (0.0, 1.0, 0.0))
+    flip = np.concatenate(([0.0], pivot / np.linalg.norm(pivot)))
+    return np.where(opposite[..., None], flip, q)
