@@ -11,6 +11,7 @@ plane; knees and elbows as pure X hinges, signed. The result is an ordinary
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,6 +19,7 @@ import numpy as np
 from . import limits
 from . import quaternion as quat
 from .angles import anatomy
+from .errors import ArmsAnimationError
 from .filters import fill_gaps as _fill_gaps
 from .filters import lowpass as _lowpass
 from .model import positions
@@ -62,6 +64,7 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
                 refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
                 clamp: bool = False, options: dict | None = None) -> FitResult:
     """The fit of measured ``JointCentres`` (``positions`` (frames, 15, 3) m, ``forward``)."""
+    _check_options(fill_gaps, lowpass)
     measured = np.asarray(centres.positions, dtype=float)
     forward = None if centres.forward is None else np.asarray(centres.forward, dtype=float)
     warnings = list(centres.warnings)
@@ -97,6 +100,15 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
     report = error_report(measured, fitted, subject, centres, warnings, out_of_range,
                           settings, filled)
     return FitResult(animation, centres, report)
+
+
+def _check_options(fill_gaps, lowpass) -> None:
+    if isinstance(fill_gaps, bool) or not isinstance(fill_gaps, int | np.integer) or fill_gaps < 0:
+        raise ArmsAnimationError(f"gap fill {fill_gaps!r} must be a whole number of frames >= 0",
+                                 option="fill_gaps")
+    if not (isinstance(lowpass, int | float) and math.isfinite(lowpass) and lowpass >= 0):
+        raise ArmsAnimationError(f"low-pass cut-off {lowpass!r} must be a frequency in Hz >= 0 "
+                                 "(0: no filter)", option="lowpass")
 
 
 def closed_form(centres: np.ndarray, node_offsets: np.ndarray,
@@ -285,8 +297,8 @@ def error_report(measured, fitted, subject, centres, warnings, out_of_range, set
     every = distance[np.isfinite(distance)]
     return {
         "markers": centres.marker_set,
-        "rules": dict(centres.rules),
-        "approximate": sorted(centres.approximate),
+        "rules": {_label(node): rule for node, rule in centres.rules.items()},
+        "approximate": sorted(_label(node) for node in centres.approximate),
         "frames": int(len(measured)),
         "fitted_frames": int(np.count_nonzero(~missing.any(axis=1))),
         "left_out": {LABELS[i]: int(n) for i, n in enumerate(missing.sum(axis=0)) if n},
@@ -299,6 +311,10 @@ def error_report(measured, fitted, subject, centres, warnings, out_of_range, set
         "options": settings,
         "warnings": list(warnings),
     }
+
+
+def _label(node: str) -> str:
+    return LABELS[INDEX[node]] if node in INDEX else node
 
 
 def _mm(metres: float) -> float:

@@ -1,0 +1,114 @@
+"""``fit RECORDING.c3d --output FITTED.c3d``: the model fitted to a recording of markers.
+
+Prints the short table of the fit (marker set, frames, per-joint error,
+segments); ``--report`` writes the same as JSON. With ``--output-dir`` the
+same options fit many recordings (``batch``); ``--motion-out`` and ``--plot``
+live in ``fit_extras``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from ..core.errors import ArmsAnimationError
+from . import batch, fit_extras
+
+
+def add(commands) -> None:
+    p = commands.add_parser("fit", help="fit the model to a C3D recording of markers")
+    p.add_argument("recording", nargs="+",
+                   help="the C3D recording (with --output-dir: files, directories, globs)")
+    p.add_argument("--output", "-o", metavar="FITTED.c3d",
+                   help="the fitted C3D file: our 15 joints in the recording's lab frame")
+    p.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml",
+                   help="which markers make the joint centres: auto (from the labels), a "
+                   "marker set's name, or a mapping file (docs/marker-sets.md)")
+    p.add_argument("--static", metavar="STATIC.c3d",
+                   help="take the subject's offsets from this standing trial of the subject")
+    p.add_argument("--marker-diameter", type=_millimetres, metavar="MM",
+                   help="marker diameter in mm (default: the file's PROCESSING value)")
+    p.add_argument("--report", metavar="REPORT.json", help="also write the report as JSON")
+    p.add_argument("--refine", action="store_true",
+                   help="refine the closed form by least squares (slower, a little closer)")
+    p.add_argument("--fill-gaps", type=int, default=0, metavar="N",
+                   help="interpolate gaps of at most N frames in the joint centres")
+    p.add_argument("--lowpass", type=float, default=0.0, metavar="HZ",
+                   help="zero-lag 4th-order Butterworth low-pass of the joint centres "
+                   "(6 is a usual choice for walking)")
+    p.add_argument("--clamp", action="store_true",
+                   help="limit articulations to the anatomical ranges (reported either way)")
+    p.add_argument("--angles", action="store_true",
+                   help="also write the clinical joint angles into the fitted C3D")
+    fit_extras.add_arguments(p)
+    batch.add_arguments(p)
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int | None:
+    if args.output_dir:
+        return batch.from_args(args)
+    from ..core.c3d import read_c3d
+    from ..core.fit import fit
+    from ..core.paths import check_output_path
+
+    if len(args.recording) > 1:
+        raise ArmsAnimationError(f"{len(args.recording)} recordings given: fit one at a time, "
+                                 "or give --output-dir for a batch")
+    if not args.output:
+        raise ArmsAnimationError("no output file given", option="output")
+    output = check_output_path(args.output)
+    if args.report:
+        check_output_path(args.report, ".json")
+    fit_extras.check(args)
+    recording = read_c3d(args.recording[0])
+    static = read_c3d(args.static) if args.static else None
+    result = fit(recording, markers=args.markers, static=static,
+                 marker_diameter=args.marker_diameter, refine=args.refine,
+                 fill_gaps=args.fill_gaps, lowpass=args.lowpass, clamp=args.clamp)
+    for warning in result.report["warnings"]:
+        print(f"warning: {warning}", file=sys.stderr)
+    batch.write_fitted(result, output, args.angles)
+    if args.report:
+        batch.write_report(result.report, Path(args.report))
+    lines = fit_extras.write(args, result, title=Path(args.recording[0]).name)
+    print(table(result.report, output))
+    for line in lines:
+        print(line)
+    return None
+
+
+def table(report: dict, output: Path | str) -> str:
+    """The short table of issue 7: marker set, frames, per-joint error, segments."""
+    left_out = report["frames"] - report["fitted_frames"]
+    lines = [f"{output}: {report['fitted_frames']} of {report['frames']} frames fitted"
+             f" ({left_out} left out), marker set {report['markers']}"]
+    lines.append(f"{'joint':<6} {'RMSE mm':>8} {'max mm':>8}  rule")
+    for label, joint in report["joints"].items():
+        lines.append(f"{label:<6} {joint['rmse_mm']:8.2f} {joint['max_mm']:8.2f}  "
+                     f"{report['rules'].get(label, '')}".rstrip())
+    if report["rmse_mm"] is not None:
+        lines.append(f"RMSE {report['rmse_mm']:.2f} mm over the limb joints, "
+                     f"{report['rmse_all_mm']:.2f} mm over all")
+    lines.append(f"{'segment':<10} {'length mm':>10} {'spread mm':>10}")
+    for name, segment in report["segments"].items():
+        spread = segment["spread_mm"]
+        lines.append(f"{name:<10} {segment['length_mm']:10.1f} "
+                     f"{'-' if spread is None else format(spread, '.1f'):>10}")
+    for node, found in report["out_of_range"].items():
+        lines.append(f"out of range: {node} in {found['frames']} frames (first "
+                     f"{found['first_frame']}: {found['first']})")
+    if report["left_out"]:
+        lines.append("left out: " + ", ".join(f"{label} {n} frames"
+                                              for label, n in report["left_out"].items()))
+    return "\n".join(lines)
+
+
+def _millimetres(text: str) -> float:
+    """A marker diameter in mm on the command line, in metres for the core."""
+    value = float(text)
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a diameter in mm")
+    return value / 1000.0
