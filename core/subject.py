@@ -61,15 +61,21 @@ def from_centres(centres: np.ndarray) -> Subject:
         members = [root, up, left, right]
         points = centres[:, [INDEX[n] for n in members]]
         whole = np.all(np.isfinite(points), axis=(1, 2))
-        if not whole.any():
-            continue
-        p = points[whole]
-        frame = body_frame(p[:, 0], p[:, 1], p[:, 2], p[:, 3])
+        if whole.any():
+            p = points[whole]
+            frame = body_frame(p[:, 0], p[:, 1], p[:, 2], p[:, 3])
+        else:  # no ``up`` (a legs-only set): z from the mid-point of the sides toward the root
+            whole = np.all(np.isfinite(points[:, [0, 2, 3]]), axis=(1, 2))
+            if not whole.any() or root != "back":
+                continue
+            p = points[whole]
+            frame = body_frame((p[:, 2] + p[:, 3]) / 2, p[:, 0], p[:, 2], p[:, 3])
         local = np.einsum("fji,fkj->fki", frame, p[:, 1:] - p[:, :1])  # R^T (p - root)
         template = np.median(local, axis=0)
         template[0, :2] = 0.0  # z aims exactly at ``up``: its offset is straight along z
-        for node, offset in zip(members[1:], template, strict=True):
-            table[INDEX[node]] = offset
+        for k, node in enumerate(members[1:]):
+            if np.isfinite(template[k]).all():
+                table[INDEX[node]] = template[k]
     for i, parent in enumerate(PARENT_INDEX):
         if parent < 0:
             continue
