@@ -1,14 +1,16 @@
 """The fit (SPEC section 11): synthetic joint centres with known offsets and root, then samples."""
 
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from arms_animation.core import anthropometry, model, pipeline, skeleton
 from arms_animation.core import quaternion as quat
-from arms_animation.core.fit import fit_centres
+from arms_animation.core.c3d import read_c3d, write_c3d
+from arms_animation.core.errors import ArmsAnimationError
+from arms_animation.core.fit import fit, fit_centres
+from arms_animation.core.joint_centres import JointCentres
 
 SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 AT = skeleton.INDEX
@@ -16,8 +18,8 @@ AT = skeleton.INDEX
 
 def centres(points, forward=None):
     """Measured joint centres as ``joint_centres`` hands them over (the "joint-centres" set)."""
-    return SimpleNamespace(positions=points, forward=forward, warnings=(),
-                           marker_set="joint-centres", rules={}, approximate=frozenset())
+    return JointCentres(positions=points, rules={}, approximate=frozenset(),
+                        marker_set="joint-centres", forward=forward, warnings=())
 
 
 def subject_motion(frames=400, seed=1, neck_turn=0.3):
@@ -138,3 +140,90 @@ def test_out_of_range_motion_is_reported_not_refused_and_clamped_when_asked():
     clamped = fit_centres(centres(measured), 100.0, clamp=True)
     assert clamped.report["options"]["clamp"] is True
     assert clamped.report["rmse_mm"] > result.report["rmse_mm"]
+
+
+def test_bad_options_are_refused_naming_the_option():
+    measured, _ = subject_motion(frames=20)
+    for options, option in (({"fill_gaps": -1}, "fill_gaps"), ({"lowpass": -6.0}, "lowpass"),
+                            ({"lowpass": 60.0}, "lowpass")):
+        with pytest.raises(ArmsAnimationError) as error:
+            fit_centres(centres(measured), 100.0, **options)
+        assert error.value.option == option
+
+
+def test_a_lowpass_is_applied_and_recorded():
+    measured, _ = subject_motion(frames=300)
+    noisy = measured + np.random.default_rng(4).normal(scale=0.003, size=measured.shape)
+    plain = fit_centres(centres(noisy), 100.0)
+    smooth = fit_centres(centres(noisy), 100.0, lowpass=6.0)
+    assert smooth.report["options"]["lowpass"] == 6.0
+    jitter = lambda p: np.abs(np.diff(p, 2, axis=0)).mean()  # noqa: E731
+    assert jitter(smooth.animation.positions) < 0.2 * jitter(plain.animation.positions)
+
+
+def test_refining_lowers_the_error_on_noisy_centres():
+    measured, _ = subject_motion(frames=300)
+    noisy = measured + np.random.default_rng(4).normal(scale=0.005, size=measured.shape)
+    closed = fit_centres(centres(noisy), 100.0).report
+    refined = fit_centres(centres(noisy), 100.0, refine=True).report
+    assert refined["rmse_all_mm"] < 0.9 * closed["rmse_all_mm"]
+    assert refined["options"]["refine"] is True
+
+
+def test_a_file_of_our_own_labels_fits_back_to_its_positions(tmp_path):
+    animation = pipeline.build("lifting", stature=1.81)
+    path = tmp_path / "ours.c3d"
+    write_c3d(path, animation.positions, animation.fps)
+    result = fit(read_c3d(path), markers="joint-centres")
+    assert result.report["markers"] == "joint-centres"
+    assert np.max(np.abs(result.animation.positions - animation.positions)) < 1e-5
+
+
+def sample(name):
+    path = SAMPLES / name
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared samples sit beside the repository)")
+    return read_c3d(path)
+
+
+@pytest.mark.parametrize("refine, target", [(False, 6.0), (True, 4.0)])
+def test_the_plug_in_gait_trial_meets_the_accuracy_targets(refine, target):
+    report = fit(sample("PiG_Motion-FlatFoot-Full.c3d"), refine=refine).report
+    assert report["markers"] == "pig-outputs"  # the file's own joint centres
+    assert report["fitted_frames"] == report["frames"] == 315
+    assert report["rmse_mm"] <= target
+    assert max(joint["rmse_mm"] for joint in report["joints"].values()) <= 12.0
+    assert 0.3 < report["segments"]["LHJC-LKJC"]["length_mm"] / 1000 < 0.5
+
+
+@pytest.mark.parametrize("name", ["PiG_Motion-FlatFoot-Full.c3d",
+                                  "PiG_Calibration-FlatFoot-Full.c3d", "Gait.c3d"])
+def test_the_samples_fit_with_default_options(name):
+    recording = sample(name)
+    result = fit(recording)
+    animation = result.animation
+    assert animation.frames == recording.frames and animation.fps == recording.rate
+    assert animation.first_frame == recording.first_frame
+    assert result.report["fitted_frames"] > 0.3 * recording.frames
+    assert result.report["rmse_mm"] < 12.0
+    kept = animation.valid
+    assert np.isfinite(animation.positions[kept]).all()
+    assert np.isnan(animation.positions[~kept]).all()
+
+
+def test_a_static_trial_gives_the_offsets():
+    motion, static = sample("PiG_Motion-FlatFoot-Full.c3d"), sample(
+        "PiG_Calibration-FlatFoot-Full.c3d")
+    result = fit(motion, static=static)
+    own = fit(static)
+    assert np.allclose(result.animation.offsets, own.animation.offsets)
+    assert result.report["options"]["static"] == static.path
+    assert result.report["rmse_mm"] < 10.0  # 8.8 mm: the static's lengths, not the trial's own
+
+
+def test_the_y_up_sample_fits_through_its_mapping_file():
+    mapping = Path(__file__).resolve().parents[1] / "docs" / "examples" / "dynamic-mapping.toml"
+    if not mapping.exists():
+        pytest.skip(f"{mapping} has not landed (branch centres)")
+    report = fit(sample("dynamic.C3D"), markers=str(mapping)).report
+    assert report["fitted_frames"] > 100 and report["rmse_mm"] < 8.0
