@@ -231,10 +231,14 @@ def from_args(args) -> int:
     options = {name: getattr(args, name) for name in FIT_OPTIONS if hasattr(args, name)}
     angles = bool(getattr(args, "angles", False))
     patterns = args.recording if isinstance(args.recording, list) else [args.recording]
-    return run(patterns, args.output_dir,
-               lambda folder: functools.partial(fit_file, out_dir=folder, options=options,
-                                                angles=angles),
+    return run(patterns, args.output_dir, lambda folder: fit_worker(folder, options, angles),
                jobs=args.jobs, scheduler=args.scheduler)
+
+
+def fit_worker(out_dir: Path, options: dict | None = None, angles: bool = False) -> Worker:
+    """The worker that fits one file into ``out_dir``: picklable, for processes and Dask."""
+    return functools.partial(fit_file, out_dir=out_dir, options=dict(options or {}),
+                             angles=angles)
 
 
 def fit_file(file: Path, out_dir: Path, options: dict, angles: bool = False) -> dict:

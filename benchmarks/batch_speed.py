@@ -1,0 +1,65 @@
+"""Batch throughput: 200 copies of the Plug-in Gait trial, ``--jobs 1`` against ``--jobs 2``.
+
+Run: ``python benchmarks/batch_speed.py [COPIES]``. Both runs go through the
+batch runner and its real worker (read, fit, write C3D and report JSON), in
+this one run, so the ratio holds on a busy machine. Each figure is the best of
+two runs; the second ``--jobs 2`` run finds joblib's worker processes already
+started, so the cold figure (start-up included) is printed too. Target: jobs 2
+at least 1.5x the throughput of jobs 1 (this machine has 2 cores).
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from timing import verdict
+
+from arms_animation.cli import batch
+
+SAMPLE = Path(__file__).resolve().parents[1].parent / "shared" / "samples" / \
+    "PiG_Motion-FlatFoot-Full.c3d"
+
+
+def one_run(files: list[Path], out: Path, jobs: int) -> float:
+    shutil.rmtree(out, ignore_errors=True)
+    out.mkdir()
+    worker = batch.fit_worker(out)
+    start = time.perf_counter()
+    rows = batch.run_batch(files, worker, jobs=jobs)
+    seconds = time.perf_counter() - start
+    failed = [row for row in rows if row["status"] != batch.FITTED]
+    if failed:
+        sys.exit(f"{len(failed)} file(s) failed, first: {failed[0]['error']}")
+    return seconds
+
+
+def main() -> None:
+    copies = int(sys.argv[1]) if len(sys.argv) > 1 else 200
+    if not SAMPLE.exists():
+        sys.exit(f"{SAMPLE} is absent: nothing to measure")
+    with tempfile.TemporaryDirectory() as folder:
+        data = Path(folder) / "data"
+        data.mkdir()
+        files = []
+        for i in range(copies):
+            files.append(data / f"trial{i:03d}.c3d")
+            shutil.copy(SAMPLE, files[-1])
+        out = Path(folder) / "out"
+        serial = min(one_run(files, out, 1) for _ in range(2))
+        cold = one_run(files, out, 2)
+        parallel = min(cold, one_run(files, out, 2))
+    ratio = serial / parallel
+    print(f"{copies} copies of {SAMPLE.name}, {os.cpu_count()} cores")
+    print(f"--jobs 1: {serial:.2f} s, {copies / serial:.1f} files/s")
+    print(f"--jobs 2: {parallel:.2f} s, {copies / parallel:.1f} files/s "
+          f"(cold start {cold:.2f} s, {serial / cold:.2f}x)")
+    print(f"throughput jobs 2 / jobs 1: {ratio:.2f}x (target >= 1.5x: {verdict(ratio >= 1.5)})")
+
+
+if __name__ == "__main__":
+    main()
