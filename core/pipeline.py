@@ -56,14 +56,15 @@ def build(
         raise ArmsAnimationError(f"{motion.source}: has the subject's own offsets; a stature "
                                  "does not apply to it", option="stature")
     if stature is not None:
-        height = check_stature(stature, "--stature")
+        try:
+            height = check_stature(stature)
+        except ArmsAnimationError as error:
+            raise ArmsAnimationError(str(error), option="stature") from None
     else:
         height = motion.stature or DEFAULT_STATURE
     node_offsets = offsets(height) if motion.offsets is None else motion.offsets
     articulations, warnings = motions.articulations(motion, clamp)
-    points = positions(articulations, node_offsets)
     root = motions.root_positions(motion)
-    if root is not None:
-        points += root[:, None, :]
-    return Animation(motion.name, motion.fps, height, articulations, points, node_offsets,
+    return Animation(motion.name, motion.fps, height, articulations,
+                     positions(articulations, node_offsets, root), node_offsets,
                      tuple(warnings), root=root)
