@@ -226,8 +226,8 @@ def from_args(args) -> int:
     """``fit DIR_OR_GLOB ... --output-dir OUT``: the ``fit`` command's options, every file."""
     given = [name for name in SINGLE_FILE if getattr(args, name, None)]
     if given:
-        raise ArmsAnimationError(f"--{given[0].replace('_', '-')} names one file; with "
-                                 "--output-dir each recording gets OUT/NAME.c3d and OUT/NAME.json")
+        raise ArmsAnimationError(f"--{given[0].replace('_', '-')} is for one recording; with "
+                                 "--output-dir each gets OUT/NAME.c3d and OUT/NAME.json")
     options = {name: getattr(args, name) for name in FIT_OPTIONS if hasattr(args, name)}
     angles = bool(getattr(args, "angles", False))
     patterns = args.recording if isinstance(args.recording, list) else [args.recording]

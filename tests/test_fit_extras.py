@@ -90,3 +90,23 @@ def test_a_batch_fits_the_good_files_and_reports_the_bad_one(trial, tmp_path, ca
     assert not (out / "broken.c3d").exists()
     printed = capsys.readouterr().out
     assert printed.count("] fitted ") == 2 and printed.count("] failed broken.c3d") == 1
+
+
+@pytest.mark.parametrize(("extra", "words"), [
+    (["--output", "x.c3d"], "2 recordings given"),
+    (["--output-dir", "out", "--plot", "p"], "--plot is for one recording"),
+    (["--output-dir", "out", "--motion-out", "m.toml"], "--motion-out is for one recording"),
+])
+def test_single_file_and_batch_options_are_not_mixed(trial, tmp_path, capsys, extra, words,
+                                                     monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["fit", str(trial), str(trial), *extra]) == 2
+    assert words in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_tolerance_without_a_motion_file_is_refused(trial, tmp_path, capsys):
+    code = main(["fit", str(trial), "--output", str(tmp_path / "f.c3d"),
+                 "--motion-tolerance", "1"])
+    assert code == 2 and "--motion-out" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
