@@ -3,8 +3,9 @@
 Run: ``python benchmarks/batch_speed.py [COPIES]``. Both runs go through the
 batch runner and its real worker (read, fit, write C3D and report JSON), in
 this one run, so the ratio holds on a busy machine. Each figure is the best of
-two runs; the second ``--jobs 2`` run finds joblib's worker processes already
-started, so the cold figure (start-up included) is printed too. Target: jobs 2
+three interleaved runs with joblib's worker processes already started (as in
+any batch longer than a few files); the first, cold run (start-up included) is
+printed too. Target: jobs 2
 at least 1.5x the throughput of jobs 1 (this machine has 2 cores).
 """
 
@@ -21,6 +22,7 @@ from timing import verdict
 
 from arms_animation.cli import batch
 
+REPEATS = 3
 SAMPLE = Path(__file__).resolve().parents[1].parent / "shared" / "samples" / \
     "PiG_Motion-FlatFoot-Full.c3d"
 
@@ -50,9 +52,12 @@ def main() -> None:
             files.append(data / f"trial{i:03d}.c3d")
             shutil.copy(SAMPLE, files[-1])
         out = Path(folder) / "out"
-        serial = min(one_run(files, out, 1) for _ in range(2))
-        cold = one_run(files, out, 2)
-        parallel = min(cold, one_run(files, out, 2))
+        cold = one_run(files, out, 2)  # joblib's worker processes start here
+        runs = {1: [], 2: []}
+        for _ in range(REPEATS):  # interleaved, so a burst of load hits both alike
+            for jobs in (1, 2):
+                runs[jobs].append(one_run(files, out, jobs))
+        serial, parallel = min(runs[1]), min(runs[2])
     ratio = serial / parallel
     print(f"{copies} copies of {SAMPLE.name}, {os.cpu_count()} cores")
     print(f"--jobs 1: {serial:.2f} s, {copies / serial:.1f} files/s")
