@@ -119,15 +119,32 @@ def run_batch(files: Sequence[Path], work: Worker, *, jobs: int = 1,
 
 
 def _on_joblib(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[dict]:
+    if jobs == 1:  # no process to start: the same rows, in this process
+        yield from (safely(work, file) for file in files)
+        return
     try:
         from joblib import Parallel, delayed
     except ImportError:
-        raise ArmsAnimationError("fitting a batch needs joblib: pip install "
+        raise ArmsAnimationError("fitting a batch in parallel needs joblib: pip install "
                                  "'arms-animation[batch]'") from None
-    if jobs == 1:  # no process to start: the same rows, in this process
-        return (safely(work, file) for file in files)
-    parallel = Parallel(n_jobs=jobs, return_as="generator_unordered")  # joblib >= 1.4
-    return parallel(delayed(safely)(work, file) for file in files)
+    pending = {str(file): file for file in files}
+    alone = False  # after a round that finished nothing: run the next file by itself
+    while pending:
+        group = list(pending.values())[:1] if alone else list(pending.values())
+        finished = 0
+        try:
+            parallel = Parallel(n_jobs=jobs, return_as="generator_unordered")  # joblib >= 1.4
+            for row in parallel(delayed(safely)(work, file) for file in group):
+                pending.pop(row["file"], None)
+                finished += 1
+                yield row
+            alone = False
+        except Exception as error:  # a worker process died: out of memory, a crash in C code
+            if alone:  # that file, by itself, took its process down
+                file = pending.pop(str(group[0]))
+                yield safely(_raiser(RuntimeError(f"the process fitting it died ({error})")),
+                             file)
+            alone = not alone and finished == 0
 
 
 def _on_dask(files: Sequence[Path], work: Worker, address: str) -> Iterator[dict]:

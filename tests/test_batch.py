@@ -111,3 +111,21 @@ def test_jobs_must_be_a_count(tmp_path):
     with pytest.raises(ArmsAnimationError) as error:
         batch.run_batch([tmp_path / "x.c3d"], len, jobs=0)
     assert error.value.option == "jobs"
+
+
+def crash_on_c(file, out_dir):
+    """A stand-in whose process dies on one file, as out of memory or a crash in C would."""
+    import os
+
+    if file.name == "c.c3d":
+        os._exit(1)
+    return count_bytes(file, out_dir)
+
+
+def test_a_file_that_kills_its_process_fails_alone(folder, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    rows = batch.run_batch(batch.recordings([str(folder)]),
+                           functools.partial(crash_on_c, out_dir=out), jobs=2)
+    assert [r["status"] for r in rows] == ["fitted", "fitted", "failed", "fitted"]
+    assert "the process fitting it died" in rows[2]["error"]
