@@ -8,44 +8,10 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable
 from pathlib import Path
 
 from ..core.errors import ArmsAnimationError
 from ..core.paths import check_output_path, check_writable
-
-
-def add_all(p: argparse.ArgumentParser) -> None:
-    """Everything this module and the batch add to the ``fit`` command's parser."""
-    from .batch import add_arguments as add_batch
-
-    add_arguments(p)
-    add_batch(p)
-
-
-def route(args: argparse.Namespace, fit_one: Callable[[argparse.Namespace], object]) -> int | None:
-    """The ``fit`` command around its single-file run ``fit_one`` (which returns the FitResult).
-
-    Several recordings, a directory or a glob go to the batch with
-    ``--output-dir``; one recording is checked, fitted by ``fit_one``, then
-    gets its motion file and plots.
-    """
-    recordings = args.recording if isinstance(args.recording, list) else [args.recording]
-    if args.output_dir:
-        from .batch import from_args
-
-        return from_args(args)
-    if len(recordings) != 1:
-        raise ArmsAnimationError(f"{len(recordings)} recordings given: fit one with --output "
-                                 "FILE.c3d, or many with --output-dir OUT")
-    if not args.output:
-        raise ArmsAnimationError("give --output FILE.c3d (or --output-dir OUT for a batch)")
-    args.recording = recordings[0]
-    check(args)
-    result = fit_one(args)
-    for line in write(args, result, Path(args.recording).name):
-        print(line)
-    return None
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
