@@ -51,11 +51,11 @@ class Motion:
     tracks: dict[str, Track] = field(default_factory=dict)
     stature: float | None = None
     source: str = "<motion>"
-    warnings: tuple[str, ...] = ()  # what the file does that is legal but likely a mistake
     # A fitted motion (SPEC section 11) also carries its subject and its path:
     offsets: np.ndarray | None = None  # (15, 3) metres; None: from the stature
     root: RootTrack | None = None  # None: the root stays at the origin
     limits: str = "enforce"  # "report": out-of-range frames warn (measured motion)
+    warnings: tuple[str, ...] = ()  # what the file does that is legal but likely a mistake
 
 
 @dataclass(frozen=True)
@@ -137,8 +137,9 @@ def parse(text: str, where: str = "<motion>") -> Motion:
     if leaves:
         warnings.append(f"{where}: joints.{', joints.'.join(leaves)}: a leaf of the tree (no "
                         "child joint), so its keys move no C3D point; they turn its Blender bone")
-    return Motion(name, fps, frames, tracks, stature, where, tuple(warnings),
-                  *_subject(data, frames, where))
+    node_offsets, root, limits_mode = _subject(data, frames, where)
+    return Motion(name, fps, frames, tracks, stature, where, node_offsets, root, limits_mode,
+                  tuple(warnings))
 
 
 def _subject(data: dict, frames: int, where: str):
@@ -372,7 +373,7 @@ def retime(motion: Motion, fps: float | None = None, frames: int | None = None) 
     root = motion.root and RootTrack(1.0 + (motion.root.frames - 1.0) * scale,
                                      motion.root.positions)
     return Motion(motion.name, new_fps, new_frames, tracks, motion.stature, motion.source,
-                  motion.warnings, motion.offsets, root, motion.limits)
+                  motion.offsets, root, motion.limits, motion.warnings)
 
 
 def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list[str]]:
