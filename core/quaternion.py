@@ -10,8 +10,13 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-_PARALLEL = 0.9995  # above this |cos| SLERP falls back to normalised LERP
-_BLOCK = 16384  # SLERP's block size in quaternions: its temporaries stay in cache
+# Above this |cos| (ends less than 3.6 degrees apart) SLERP's 1/sin grows large, and normalised
+# LERP is within 6e-5 degrees of it (at t = 0.21, the worst): far inside the 0.01 degrees the
+# angles are held to, so LERP stands in.
+_PARALLEL = 0.9995
+# SLERP's block in quaternions (512 KiB per (n, 4) temporary): in benchmarks/slerp_block.py
+# 4,096 to 65,536 time alike, 1,024 and 262,144 are about 1.2x slower, one pass 1.5x.
+_BLOCK = 16384
 
 
 def identity(shape: tuple[int, ...] = ()) -> np.ndarray:

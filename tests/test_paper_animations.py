@@ -53,7 +53,9 @@ def test_bending_elbow_angles_follow_the_papers_timing():
         # the forearm bends in the sagittal plane, up toward the face
         assert np.allclose(fore[:, 0], 0, atol=1e-12)
         assert np.all(fore[:, 2] >= -1e-12)
-    assert p[62] == 1 and p[0] == 0 and p[124] == 0
+        # the paper's text, without the formula: fully bent at one end, straight at the other
+        ends = {"left": [0, 135, 0], "right": [135, 0, 135]}[side]
+        assert np.allclose(angle[[0, 62, 124]], ends, atol=1e-6), side
 
 
 def test_bending_full_flexion_points_toward_the_face():
