@@ -168,16 +168,32 @@ def test_a_missing_motion_file_is_named(tmp_path):
         motion.load(tmp_path / "nope.toml")
 
 
-def test_the_documented_example_loads_and_stays_in_range(tmp_path):
-    import re
-
+def doc_examples():
     doc = (motion.BUILTIN_DIR.parents[1] / "docs" / "motion-format.md").read_text()
-    example = re.search(r"```toml\n(.*?)```", doc, re.S).group(1)
+    return re.findall(r"```toml\n(.*?)```", doc, re.S)
+
+
+def test_the_documented_example_loads_and_stays_in_range(tmp_path):
     path = tmp_path / "my_wave.toml"
-    path.write_text(example)
+    path.write_text(doc_examples()[0])
     animation = pipeline.build(path)
     assert (animation.name, animation.frames, animation.stature) == ("wave", 150, 1.8)
     assert animation.warnings == ()
+    at = {j: animation.positions[44, skeleton.INDEX[f"right_{j}"]] for j in ("wrist", "elbow")}
+    forearm = at["wrist"] - at["elbow"]
+    assert forearm[2] > 0.95 * np.linalg.norm(forearm)  # the forearm points up
+    from arms_animation.core.angles import clinical_angles
+
+    shoulder = clinical_angles(animation.articulations)["RShoulderAngles"]
+    assert np.allclose(shoulder[[0, 29, 99, 149]], [[0, 0, 0], [0, 80, -80], [0, 80, -80],
+                                                     [0, 0, 0]], atol=0.01)
+
+
+def test_the_documented_three_ways_are_one_pose():
+    text = next(t for t in doc_examples() if "quaternion = [" in t and "plane =" in t)
+    q = motion.articulations(motion.parse(text, "doc"))[0][:, skeleton.INDEX["right_shoulder"]]
+    q = q * np.sign(q[:, :1])
+    assert len(q) == 4 and np.allclose(q, q[0], atol=1e-9)
 
 
 def clinical(m, label):
