@@ -209,3 +209,14 @@ def test_arc_between_opposite_directions_is_a_half_turn():
     for a in np.eye(3):
         q = quat.arc(a, -a)
         assert np.allclose(quat.rotate(q, a), -a, atol=1e-12)
+
+
+@given(units, units, vectors)
+def test_component_form_is_the_matrix_algebra(p, q, v):
+    """The component form the fast evaluator uses, held against rotation matrices."""
+    product = np.array(quat.multiply_components(tuple(p), tuple(q)))
+    assert np.allclose(quat.to_matrix(product), quat.to_matrix(p) @ quat.to_matrix(q), atol=1e-9)
+    assert np.allclose(quat.rotate_components(tuple(q), tuple(v)), quat.to_matrix(q) @ v,
+                       atol=1e-9)
+    assert np.allclose(quat.multiply(p, q), product) and np.allclose(
+        quat.rotate(q, v), quat.to_matrix(q) @ v, atol=1e-9)
