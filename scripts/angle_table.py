@@ -1,0 +1,31 @@
+"""Print the README's table: clinical angles (SPEC 12) at the paper's figure frames.
+
+Run: ``python scripts/angle_table.py``. The README's table is this script's
+output (a test holds them equal), so the numbers are the code's, not typed.
+"""
+
+from __future__ import annotations
+
+FIGURES = {"bending": (1, 67, 108), "lifting": (1, 26, 63, 108)}  # the paper's Fig. 9 and 10
+COLUMNS = ("LElbowAngles", "RElbowAngles", "LShoulderAngles", "RShoulderAngles")
+
+
+def table() -> str:
+    from arms_animation.core.angles import clinical_angles
+    from arms_animation.core.pipeline import build
+
+    lines = ["| motion | frame | left elbow flexion | right elbow flexion "
+             "| left shoulder (flexion, abduction, rotation) | right shoulder (the same) |",
+             "|---|---|---|---|---|---|"]
+    for name, frames in FIGURES.items():
+        angles = clinical_angles(build(name).articulations)
+        for frame in frames:
+            elbows = [f"{angles[label][frame - 1, 0]:.1f}" for label in COLUMNS[:2]]
+            shoulders = ["(" + ", ".join(f"{v:.1f}" for v in angles[label][frame - 1]) + ")"
+                         for label in COLUMNS[2:]]
+            lines.append(f"| {name} | {frame} | " + " | ".join(elbows + shoulders) + " |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(table())
