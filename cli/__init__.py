@@ -15,12 +15,12 @@ import sys
 from collections.abc import Sequence
 
 from ..core.errors import ArmsAnimationError
-from . import demo, generate, info, render
+from . import compare, demo, generate, info, render
 
 EXIT_BAD_INPUT = 2
 EXIT_WRITE_FAILED = 1
 EXIT_INTERRUPTED = 130
-COMMANDS = (generate, info, demo, render)
+COMMANDS = (generate, info, demo, render, compare)
 
 
 class Parser(argparse.ArgumentParser):

@@ -45,7 +45,7 @@ ANGLE_LABELS: tuple[str, ...] = (
     "LSpineAngles", "RSpineAngles", "LPelvisAngles", "RPelvisAngles",
 )
 # label -> (node, mirrored): spine and pelvis are written once per side, the left mirrored
-_SOURCES = {
+ANGLE_SOURCES: dict[str, tuple[str, bool]] = {
     "LHipAngles": ("left_hip", False), "RHipAngles": ("right_hip", False),
     "LKneeAngles": ("left_knee", False), "RKneeAngles": ("right_knee", False),
     "LShoulderAngles": ("left_shoulder", False), "RShoulderAngles": ("right_shoulder", False),
@@ -202,7 +202,7 @@ def clinical_angles(articulations: ArrayLike, up: str = "+Z") -> dict[str, np.nd
     upright = quat.arc(_UP[key], Z)  # turns the lab's vertical onto the model's
     out = {}
     for label in ANGLE_LABELS:
-        node, mirrored = _SOURCES[label]
+        node, mirrored = ANGLE_SOURCES[label]
         q = articulations[:, INDEX[node]]
         if node == "back":
             q = quat.multiply(upright, q)

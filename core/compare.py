@@ -1,0 +1,280 @@
+"""Two C3D files side by side: joint-angle and joint-position differences (issue 9, point 4).
+
+Each file becomes a ``Trial``: its clinical angles (SPEC section 12) and,
+where it has them, its 15 joint centres. A file that carries all twelve angle
+points (ours with angles, a Plug-in Gait output) is read as it is; any other
+is fitted on the way with the default options. Curves are compared over time
+normalised to 0-100 % of each file (or over the frames both files number
+alike), or per gait cycle between EVENT foot strikes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .angles import ANGLE_LABELS, ANGLE_SOURCES, anatomy, clinical_angles
+from .c3d import Recording, read_c3d
+from .errors import ArmsAnimationError
+from .skeleton import INDEX, LABELS, MAIN_CHILD
+
+SAMPLES = 101  # 0, 1, ..., 100 % of a file or a cycle
+HINGE_LABELS = tuple(label for label in ANGLE_LABELS if anatomy(ANGLE_SOURCES[label][0]).hinge)
+
+
+@dataclass(frozen=True)
+class Trial:
+    path: str
+    rate: float
+    first_frame: int
+    angles: dict[str, np.ndarray]  # ANGLE_LABELS -> (frames, 3) degrees, NaN = missing
+    angles_from: str  # "the file's own angle points" or "fitted (marker set ...)"
+    positions: np.ndarray | None  # (frames, 15, 3) metres, NaN = missing; None: not known
+    space: tuple[str, str, str] | None  # ("model" | "lab", X_SCREEN, Y_SCREEN) of positions
+    strikes: dict[str, np.ndarray]  # "Left" / "Right" -> 0-based frames of foot strikes
+
+    @property
+    def frames(self) -> int:
+        return next(iter(self.angles.values())).shape[0]
+
+
+def trial(path: str) -> Trial:
+    """Read (and, for a recording without our angle points, fit) one C3D file."""
+    recording = read_c3d(path)
+    if recording.frames < 2:
+        raise ArmsAnimationError(f"{path}: {recording.frames} frame(s); nothing to compare")
+    positions = _own_centres(recording)
+    own = [label for label in ANGLE_LABELS if _is_angle(recording, label)]
+    if len(own) == len(ANGLE_LABELS):
+        angles = {label: _degrees(recording, label) for label in ANGLE_LABELS}
+        source = "the file's own angle points"
+        if positions is None:
+            positions = _measured_centres(recording)
+    else:
+        from .fit import fit  # the heavy path, only for a recording without our angles
+
+        result = fit(recording)
+        animation = result.animation
+        angles = clinical_angles(animation.articulations, up=recording.y_screen)
+        if animation.valid is not None:
+            angles = _masked(angles, np.asarray(animation.valid, dtype=bool))
+        source = f"fitted (marker set {result.centres.marker_set})"
+        if positions is None:
+            positions = np.asarray(result.centres.positions, dtype=float)
+    space = None
+    if positions is not None:
+        still = np.nanmax(np.abs(positions[:, INDEX["back"]]), initial=0.0) < 1e-9
+        space = ("model" if still else "lab", recording.x_screen, recording.y_screen)
+    return Trial(str(path), recording.rate, recording.first_frame, angles, source, positions,
+                 space, foot_strikes(recording))
+
+
+def _is_angle(recording: Recording, label: str) -> bool:
+    return label in recording.labels and recording.types[recording.labels.index(label)] == "angle"
+
+
+def _degrees(recording: Recording, label: str) -> np.ndarray:
+    values = np.array(recording.point(label), dtype=float)
+    unit = recording.units[recording.labels.index(label)].strip().lower()
+    return np.degrees(values) if unit.startswith("rad") else values
+
+
+def _own_centres(recording: Recording) -> np.ndarray | None:
+    """Our 15 joint-centre points (a file we wrote, or a fitted one), metres; else None."""
+    if not all(label in recording.labels for label in LABELS):
+        return None
+    return np.stack([recording.point(label) for label in LABELS], axis=1)
+
+
+def _measured_centres(recording: Recording) -> np.ndarray | None:
+    from .joint_centres import joint_centres
+
+    try:
+        return np.asarray(joint_centres(recording).positions, dtype=float)
+    except ArmsAnimationError:  # no usable marker set: the angles alone are compared
+        return None
+
+
+def _masked(angles: dict[str, np.ndarray], valid: np.ndarray) -> dict[str, np.ndarray]:
+    """NaN where a joint's articulation rests on a missing joint centre."""
+    out = {}
+    for label, values in angles.items():
+        node = ANGLE_SOURCES[label][0]
+        good = valid[:, INDEX[node]] & valid[:, INDEX[MAIN_CHILD[node]]]
+        out[label] = np.where(good[:, None], values, np.nan)
+    return out
+
+
+def foot_strikes(recording: Recording) -> dict[str, np.ndarray]:
+    """EVENT "Foot Strike" frames per context ("Left", "Right"), 0-based, in the file's range.
+
+    C3D event times count from the first frame of the capture: time t is frame
+    t * rate + 1 (Vicon's convention); frames outside the file's are dropped.
+    """
+    contexts = recording.parameter("EVENT", "CONTEXTS", []) or []
+    labels = recording.parameter("EVENT", "LABELS", []) or []
+    times = np.asarray(recording.parameter("EVENT", "TIMES", []), dtype=float).reshape(-1, 2)
+    used = recording.parameter("EVENT", "USED", None)
+    count = min(len(contexts), len(labels), len(times))
+    if used is not None and np.size(used):
+        count = min(count, int(np.asarray(used).ravel()[0]))
+    out: dict[str, list[int]] = {"Left": [], "Right": []}
+    for context, label, (minutes, seconds) in zip(contexts[:count], labels[:count],
+                                                  times[:count], strict=True):
+        side = str(context).strip().capitalize()
+        if str(label).strip().lower() != "foot strike" or side not in out:
+            continue
+        frame = int(round((60 * minutes + seconds) * recording.rate)) + 1 - recording.first_frame
+        if 0 <= frame < recording.frames:
+            out[side].append(frame)
+    return {side: np.array(sorted(set(frames)), dtype=int) for side, frames in out.items()}
+
+
+# --- the comparison ---------------------------------------------------------------------------
+
+def compare(a: Trial, b: Trial, *, frames_as_is: bool = False, cycles: bool = False) -> dict:
+    """The differences as plain data (what ``--json`` writes).
+
+    ``{"angles": {label: {"rms_deg": [x, y, z]}}, "positions": {LABEL: {"rmse_mm": e}}, ...}``;
+    positions only when both files have joint centres in the same space; a
+    hinge's y and z, which do not apply, as 0; ``None`` where no sample is
+    valid in both.
+    """
+    if frames_as_is:
+        first = max(a.first_frame, b.first_frame)
+        last = min(a.first_frame + a.frames, b.first_frame + b.frames) - 1
+        if last < first:
+            raise ArmsAnimationError(
+                f"{a.path} (frames {a.first_frame}..{a.first_frame + a.frames - 1}) and {b.path} "
+                f"(frames {b.first_frame}..{b.first_frame + b.frames - 1}) have no frame in "
+                "common", option="frames_as_is")
+        cut_a = slice(first - a.first_frame, last + 1 - a.first_frame)
+        cut_b = slice(first - b.first_frame, last + 1 - b.first_frame)
+        time = f"frames {first}..{last}, as numbered in both files"
+    else:
+        cut_a = cut_b = None
+        time = "time normalised to 0-100 % of each file"
+    result = {
+        "files": [a.path, b.path],
+        "time": time,
+        "angles_from": [a.angles_from, b.angles_from],
+        "angles": _angle_rms(a, b, cut_a, cut_b),
+    }
+    if a.positions is not None and b.positions is not None and a.space == b.space:
+        result["positions"] = _position_rmse(a.positions, b.positions, cut_a, cut_b)
+    if cycles:
+        result["cycles"] = _per_cycle(a, b)
+    return result
+
+
+def _on(values: np.ndarray, cut: slice | None, start: int = 0, stop: int | None = None):
+    """``values`` over common frames (``cut``), else resampled to 0-100 % of [start, stop]."""
+    if cut is not None:
+        return values[cut]
+    stop = values.shape[0] - 1 if stop is None else stop
+    return resample(values, start, stop)
+
+
+def resample(values: np.ndarray, start: int = 0, stop: int | None = None) -> np.ndarray:
+    """(frames, ...) linearly onto ``SAMPLES`` points from frame ``start`` to ``stop``; a gap
+    stays a gap (NaN next to a sample makes the interpolated sample NaN)."""
+    stop = values.shape[0] - 1 if stop is None else stop
+    at = np.linspace(start, stop, SAMPLES)
+    low = np.clip(np.floor(at).astype(int), 0, values.shape[0] - 1)
+    high = np.clip(low + 1, 0, values.shape[0] - 1)
+    w = (at - low).reshape((-1,) + (1,) * (values.ndim - 1))
+    return values[low] * (1 - w) + values[high] * w
+
+
+def _rms(differences: np.ndarray, axis: int = 0) -> np.ndarray:
+    squares = np.where(np.isfinite(differences), differences ** 2, 0.0)
+    counts = np.sum(np.isfinite(differences), axis=axis)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(counts > 0, np.sqrt(np.sum(squares, axis=axis) / np.maximum(counts, 1)),
+                        np.nan)
+
+
+def _number(value: float) -> float | None:
+    return None if not np.isfinite(value) else round(float(value), 6)
+
+
+def _angle_rms(a: Trial, b: Trial, cut_a, cut_b, spans=None) -> dict:
+    out = {}
+    for label in ANGLE_LABELS:
+        if spans is None:
+            x, y = _on(a.angles[label], cut_a), _on(b.angles[label], cut_b)
+        else:
+            x, y = (resample(t.angles[label], *span) for t, span in zip((a, b), spans,
+                                                                         strict=True))
+        difference = (x - y + 180.0) % 360.0 - 180.0  # 179 and -179 are 2 apart
+        rms = _rms(difference)
+        if label in HINGE_LABELS:
+            rms[1:] = 0.0
+        out[label] = {"rms_deg": [_number(v) for v in rms]}
+    return out
+
+
+def _position_rmse(pa: np.ndarray, pb: np.ndarray, cut_a, cut_b) -> dict:
+    distance = np.linalg.norm(_on(pa, cut_a) - _on(pb, cut_b), axis=-1)  # (samples, 15)
+    rmse = _rms(distance) * 1000.0
+    return {label: {"rmse_mm": _number(rmse[i])} for i, label in enumerate(LABELS)}
+
+
+def _per_cycle(a: Trial, b: Trial) -> dict:
+    """Cycle k of one file against cycle k of the other, per side, each on 0-100 %."""
+    out = {}
+    for side in ("Left", "Right"):
+        spans = []
+        for t in (a, b):
+            strikes = t.strikes.get(side, np.array([], dtype=int))
+            spans.append(list(zip(strikes[:-1], strikes[1:], strict=True)))
+        if not spans[0] or not spans[1]:
+            missing = a if not spans[0] else b
+            raise ArmsAnimationError(
+                f"{missing.path}: fewer than two {side.lower()} foot strikes in its EVENT "
+                "group, so no gait cycle to compare", option="cycles")
+        rows = []
+        for span_a, span_b in zip(spans[0], spans[1], strict=False):
+            labels = _angle_rms(a, b, None, None, spans=(span_a, span_b))
+            rows.append({
+                "frames": [[int(s) + a.first_frame for s in span_a],
+                           [int(s) + b.first_frame for s in span_b]],
+                "angles": {label: value for label, value in labels.items()
+                           if label.startswith(side[0])},
+            })
+        out[side] = rows
+    return out
+
+
+def table(result: dict) -> str:
+    """The comparison as text columns: what the command prints."""
+    lines = [f"{result['files'][0]}  vs  {result['files'][1]}", result["time"],
+             f"angles from: {result['angles_from'][0]} | {result['angles_from'][1]}", "",
+             "joint angle RMS difference (deg)   x (flex)  y (abd)  z (rot)"]
+    for label, value in result["angles"].items():
+        lines.append(f"  {label:<32}" + "".join(_cell(v, 9) for v in value["rms_deg"]))
+    if "positions" in result:
+        lines += ["", "joint centre RMSE (mm)"]
+        lines += [f"  {label:<32}{_cell(value['rmse_mm'], 9)}"
+                  for label, value in result["positions"].items()]
+    for side, rows in result.get("cycles", {}).items():
+        for k, row in enumerate(rows, start=1):
+            (a0, a1), (b0, b1) = row["frames"]
+            lines += ["", f"{side.lower()} cycle {k} (frames {a0}-{a1} vs {b0}-{b1}), RMS (deg)"]
+            lines += [f"  {label:<32}" + "".join(_cell(v, 9) for v in value["rms_deg"])
+                      for label, value in row["angles"].items()]
+    return "\n".join(lines)
+
+
+def _cell(value: float | None, width: int) -> str:
+    return f"{'-':>{width}}" if value is None else f"{value:>{width}.2f}"
+
+
+def curves(t: Trial, label: str, frames_as_is: bool) -> tuple[np.ndarray, np.ndarray]:
+    """What a plot draws for one file: x (frame numbers or 0-100 %) and (n, 3) degrees."""
+    values = t.angles[label]
+    if frames_as_is:
+        return np.arange(t.first_frame, t.first_frame + t.frames), values
+    return np.linspace(0.0, 100.0, SAMPLES), resample(values)
+

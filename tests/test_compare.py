@@ -1,0 +1,88 @@
+"""``compare``: two C3D files as joint-angle and joint-position differences (issue 9, point 4)."""
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+SAMPLES = REPO.parent / "shared" / "samples"
+PIG = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
+needs_samples = pytest.mark.skipif(not PIG.is_file(), reason="../shared/samples is not beside "
+                                   "this clone")
+needs_fit = pytest.mark.skipif(importlib.util.find_spec("arms_animation.core.fit") is None,
+                               reason="core/fit.py has not landed yet")
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "arms_animation", *map(str, args)],
+                          capture_output=True, text=True, timeout=300)
+
+
+@needs_samples
+def test_a_file_compared_with_itself_gives_zero(tmp_path):
+    out = tmp_path / "same.json"
+    result = run("compare", PIG, PIG, "--json", out, "--cycles")
+    assert result.returncode == 0, result.stderr
+    figures = json.loads(out.read_text())
+    assert set(figures["angles"]) >= {"LElbowAngles", "RKneeAngles", "LPelvisAngles"}
+    assert all(v["rms_deg"] == [0, 0, 0] for v in figures["angles"].values())
+    assert all(v["rmse_mm"] == 0 for v in figures["positions"].values())
+    assert len(figures["cycles"]["Left"]) == 2 and len(figures["cycles"]["Right"]) == 3
+    assert "LElbowAngles" in result.stdout
+
+
+@needs_samples
+def test_a_shifted_copy_differs_by_the_shift(tmp_path):
+    from arms_animation.core import compare
+
+    a = compare.trial(str(PIG))
+    shifted = {k: v + [1.0, 2.0, 0.0] for k, v in a.angles.items()}
+    b = compare.Trial(a.path, a.rate, a.first_frame, shifted, a.angles_from, None, None,
+                      a.strikes)
+    figures = compare.compare(a, b, frames_as_is=True)
+    assert np.allclose(figures["angles"]["LShoulderAngles"]["rms_deg"], [1, 2, 0])
+    assert figures["angles"]["LElbowAngles"]["rms_deg"][1:] == [0, 0]  # a hinge: x only
+    assert "positions" not in figures  # no joint centres on one side
+
+
+@needs_samples
+def test_plots_one_png_per_joint(tmp_path):
+    pytest.importorskip("matplotlib")
+    result = run("compare", PIG, PIG, "--plot", tmp_path / "plots")
+    assert result.returncode == 0, result.stderr
+    pngs = sorted(p.name for p in (tmp_path / "plots").iterdir())
+    assert len(pngs) == 12 and "LElbowAngles.png" in pngs
+    assert (tmp_path / "plots" / "LElbowAngles.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("content", [b"", b"fps = 25\nframes = 3\n", bytes(600)])
+def test_a_non_c3d_input_is_one_line_and_writes_nothing(tmp_path, content):
+    bad = tmp_path / "bad.c3d"
+    bad.write_bytes(content)
+    out = tmp_path / "out.json"
+    result = run("compare", bad, bad, "--json", out)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "bad.c3d" in lines[0]
+    assert not out.exists()
+
+
+def test_a_bad_json_path_is_refused_before_any_work(tmp_path):
+    result = run("compare", tmp_path / "absent.c3d", tmp_path / "absent.c3d", "--json",
+                 tmp_path / "x.txt")
+    assert result.returncode == 2 and "--json" in result.stderr and ".json" in result.stderr
+
+
+@needs_fit
+def test_our_file_against_itself_through_the_fit_gives_zero(tmp_path):
+    out = tmp_path / "b.c3d"
+    assert run("generate", "bending", "-o", out).returncode == 0
+    result = run("compare", out, out, "--json", tmp_path / "b.json")
+    assert result.returncode == 0, result.stderr
+    figures = json.loads((tmp_path / "b.json").read_text())
+    assert all(v["rms_deg"] == [0, 0, 0] for v in figures["angles"].values())
