@@ -1,5 +1,8 @@
 """Clinical joint angles (SPEC section 12): the paper's animations, round trips, conventions."""
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
@@ -172,3 +175,24 @@ def test_swing_twist_reads_lifting_as_ninety_degrees_of_medial_rotation():
         assert np.allclose(direction, Y) and np.isclose(twist, 90)
         elevation, plane = angles.elevation_plane(node, direction)
         assert np.isclose(elevation, 90) and np.isclose(plane, 90)  # forward
+
+
+SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
+
+
+@pytest.mark.skipif(not (SAMPLES / "PiG_Motion-FlatFoot-Full.c3d").is_file(),
+                    reason="../shared/samples is not beside this clone")
+@pytest.mark.skipif(importlib.util.find_spec("arms_animation.core.fit") is None,
+                    reason="core/fit.py has not landed yet")
+def test_fitted_elbow_and_knee_flexion_agree_with_plug_in_gaits_own():
+    from arms_animation.core.c3d import read_c3d
+    from arms_animation.core.fit import fit
+
+    recording = read_c3d(SAMPLES / "PiG_Motion-FlatFoot-Full.c3d")
+    ours = angles.clinical_angles(fit(recording).animation.articulations, up=recording.y_screen)
+    for label in ("LElbowAngles", "RElbowAngles", "LKneeAngles", "RKneeAngles"):
+        theirs, mine = recording.point(label)[:, 0], ours[label][:, 0]
+        both = np.isfinite(theirs) & np.isfinite(mine)
+        assert both.sum() > 0.9 * len(theirs), label
+        rms = np.sqrt(np.mean((mine[both] - theirs[both]) ** 2))
+        assert rms < 2.0, (label, rms)
