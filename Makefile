@@ -16,8 +16,8 @@ $(VENV)/.installed: pyproject.toml
 
 demo: $(VENV)/.installed
 	$(PY) -m arms_animation demo --out $(OUT)
-	$(PY) scripts/render_frames.py --motion bending --frames 1,67,108 --out $(OUT)/frames
-	$(PY) scripts/render_frames.py --motion lifting --frames 1,26,63,108 --out $(OUT)/frames
+	$(PY) scripts/render_frames.py --motion bending --frames 1,67,108 --view side --out $(OUT)/frames
+	$(PY) scripts/render_frames.py --motion lifting --frames 1,26,63,108 --view side --out $(OUT)/frames
 	$(PY) scripts/build_extension.py --output-dir $(OUT)/extension
 
 test: $(VENV)/.installed $(VENV)-numpy2/.installed

@@ -7,7 +7,7 @@ fixed in that bone's frame); a hand, a foot or the nose follows the wrist,
 ankle or head bone, so the rotations of those leaf joints show.
 
 Colours tell the sides apart: the model's left (-X) is blue, its right (+X)
-orange, the midline (trunk, neck, head) light grey, the nose dark.
+orange, the midline (trunk, neck, head) light grey, the nose yellow.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ MATERIALS = (
     ("Arms Animation Midline", (0.80, 0.80, 0.78, 1.0)),
     ("Arms Animation Left", (0.10, 0.40, 1.00, 1.0)),
     ("Arms Animation Right", (1.00, 0.42, 0.04, 1.0)),
-    ("Arms Animation Face", (0.05, 0.05, 0.05, 1.0)),
+    ("Arms Animation Face", (1.00, 0.85, 0.10, 1.0)),
 )
 MIDLINE, LEFT, RIGHT, FACE = range(4)
 _X, _Y, _Z = np.eye(3)
@@ -117,8 +117,8 @@ def _pieces(stature: float):
             yield (parent, *stick(heads[INDEX[parent]], heads[INDEX[name]], STICK * stature),
                    _colour(name), True)
     head = heads[INDEX["head"]]
-    nose = head + _Y * 0.8 * HEAD * stature
-    yield ("head", *stick(nose, nose + _Y * 0.7 * HEAD * stature, 0.35 * HEAD * stature,
+    nose = head + _Y * 0.75 * HEAD * stature
+    yield ("head", *stick(nose, nose + _Y * 0.9 * HEAD * stature, 0.45 * HEAD * stature,
                           end_radius=0.0), FACE, False)
     for name in ("left_wrist", "right_wrist"):
         wrist = heads[INDEX[name]]

@@ -19,7 +19,7 @@ from mathutils import Matrix, Vector
 
 from ..core.anthropometry import ANKLE_HEIGHT
 from . import compat
-from .figure import HEAD, material
+from .figure import HAND, material
 from .options import DEFAULT_VIEW, VIEWS
 
 STAGE_KEY = "arms_animation_stage"  # custom property: camera, light or ground
@@ -75,8 +75,8 @@ def build_stage(scene: bpy.types.Scene, positions: np.ndarray, stature: float,
 
     ``view`` is a name of ``VIEWS``; None keeps the camera's view (three-quarter at first).
     """
-    low = positions.reshape(-1, 3).min(axis=0) - HEAD * stature
-    high = positions.reshape(-1, 3).max(axis=0) + HEAD * stature
+    low = positions.reshape(-1, 3).min(axis=0) - HAND * stature  # hands, feet, head
+    high = positions.reshape(-1, 3).max(axis=0) + HAND * stature
     low[2] = min(low[2], float(positions[..., 2].min()) - ANKLE_HEIGHT * stature)  # the feet
     camera = _stage_object(scene, "camera", lambda: bpy.data.cameras.new("Arms Animation Camera"))
     scene.camera = camera

@@ -214,8 +214,9 @@ def test_the_nose_is_in_front_and_the_sides_have_two_colours(model):
     for polygon in mesh.polygons:
         centres.setdefault(colour[polygon.material_index], []).append(polygon.center[:])
     centres = {k: np.array(v) for k, v in centres.items()}
-    darkest = min(centres, key=sum)
+    assert len(centres) == 4  # midline, left, right, nose
+    nose = min(centres, key=lambda k: len(centres[k]))
     head = build("bending").positions[0, NODES.index("head")]
-    assert (centres[darkest][:, 1] > head[1] + 0.05).all()  # the face looks along +Y
+    assert (centres[nose][:, 1] > head[1] + 0.05).all()  # the face looks along +Y
     sides = {k: np.sign(v[:, 0]).mean() for k, v in centres.items() if len(v) > 200}
     assert min(sides.values()) < -0.95 and max(sides.values()) > 0.95  # left -X, right +X
