@@ -24,16 +24,22 @@ def identity(shape: tuple[int, ...] = ()) -> np.ndarray:
 def multiply(p: ArrayLike, q: ArrayLike) -> np.ndarray:
     """Hamilton product ``p q`` (rotate by ``q``, then by ``p``)."""
     p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
-    pw, px, py, pz = np.moveaxis(p, -1, 0)
-    qw, qx, qy, qz = np.moveaxis(q, -1, 0)
-    return np.stack(
-        (
-            pw * qw - px * qx - py * qy - pz * qz,
-            pw * qx + px * qw + py * qz - pz * qy,
-            pw * qy - px * qz + py * qw + pz * qx,
-            pw * qz + px * qy - py * qx + pz * qw,
-        ),
-        axis=-1,
+    return np.stack(multiply_components(np.moveaxis(p, -1, 0), np.moveaxis(q, -1, 0)), axis=-1)
+
+
+def multiply_components(p, q) -> tuple:
+    """The Hamilton product on component arrays ``(w, x, y, z)``: the one place it is written.
+
+    The fast evaluator keeps each component a contiguous array; this form lets it
+    skip the stacking that ``multiply`` does around it.
+    """
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return (
+        pw * qw - px * qx - py * qy - pz * qz,
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
     )
 
 
@@ -81,9 +87,16 @@ def to_axis_angle(q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
 def rotate(q: ArrayLike, v: ArrayLike) -> np.ndarray:
     """``q [0, v] q^-1`` for unit ``q`` (eq. 2, 6), without building quaternion ``v``."""
     q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-    w, u = q[..., :1], q[..., 1:]
-    t = 2.0 * np.cross(u, v)
-    return v + w * t + np.cross(u, t)
+    return np.stack(rotate_components(np.moveaxis(q, -1, 0), np.moveaxis(v, -1, 0)), axis=-1)
+
+
+def rotate_components(q, v) -> tuple:
+    """``q v q^-1`` on component arrays: ``v + w t + u x t`` with ``t = 2 u x v``."""
+    w, x, y, z = q
+    vx, vy, vz = v
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return (vx + w * tx + (y * tz - z * ty), vy + w * ty + (z * tx - x * tz),
+            vz + w * tz + (x * ty - y * tx))
 
 
 def to_matrix(q: ArrayLike) -> np.ndarray:
@@ -174,3 +187,20 @@ def same_hemisphere(q: ArrayLike, axis: int = 0) -> np.ndarray:
     signs = np.concatenate((np.ones((1,) + flips.shape[1:]), np.where(flips, -1.0, 1.0)))
     signs = np.cumprod(signs, axis=0)
     return np.moveaxis(q * signs[..., None], 0, axis)
+
+
+def arc(a: ArrayLike, b: ArrayLike) -> np.ndarray:
+    """The shortest rotation taking one unit vector ``a`` to each unit ``b`` (..., 3).
+
+    Opposite vectors have no unique shortest arc: the half turn about an axis
+    across ``a`` (across X where ``a`` is not close to X, else across Y) stands in.
+    """
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    half = a + b
+    length = np.linalg.norm(half, axis=-1, keepdims=True)
+    opposite = length[..., 0] < 1e-9
+    half = np.where(opposite[..., None], 0.0, half / np.maximum(length, 1e-300))
+    q = np.concatenate((np.sum(half * a, axis=-1)[..., None], np.cross(a, half)), axis=-1)
+    pivot = np.cross(a, (1.0, 0.0, 0.0) if abs(a[0]) < 0.9 else (0.0, 1.0, 0.0))
+    flip = np.concatenate(([0.0], pivot / np.linalg.norm(pivot)))
+    return np.where(opposite[..., None], flip, q)
