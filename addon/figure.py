@@ -106,9 +106,8 @@ def _foot(ankle: np.ndarray, stature: float):
                ankle + [width / 2, 0.78 * length, -0.2 * ANKLE_HEIGHT * stature])
 
 
-def _pieces(stature: float):
-    """(bone, vertices, faces, material index, smooth) of every piece of the neutral figure."""
-    heads = neutral_positions(stature)
+def _pieces(heads: np.ndarray, stature: float):
+    """(bone, vertices, faces, material index, smooth) of every piece of the figure at ``heads``."""
     for name in NODES:
         radius = HEAD if name == "head" else JOINT
         yield (name, *sphere(heads[INDEX[name]], radius * stature), _colour(name), True)
@@ -133,7 +132,8 @@ def build_figure(armature: bpy.types.Object, stature: float) -> bpy.types.Object
     verts, faces, groups = [], [], {name: [] for name in NODES}
     colours, smooth = [], []
     count = 0
-    for bone, piece_verts, piece_faces, colour, is_smooth in _pieces(stature):
+    pieces = _pieces(neutral_positions(stature), stature)
+    for bone, piece_verts, piece_faces, colour, is_smooth in pieces:
         verts.append(piece_verts)
         faces += [tuple(count + i for i in face) for face in piece_faces]
         colours += [colour] * len(piece_faces)

@@ -24,7 +24,8 @@ class _Parser(argparse.ArgumentParser):
 def add_options(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The render options, shared by ``render_frames.py`` and ``arms-animation render``."""
     p.add_argument("--motion", default="bending",
-                   help="bending, lifting or the path of a motion file (default bending)")
+                   help="bending, lifting (any case) or the path of a motion file "
+                   "(default bending)")
     p.add_argument("--frames", help="frames to render: 1,67,108 or 1-125 (default all); with "
                    "--video, one range a-b")
     p.add_argument("--out", help="directory for one PNG per frame, named MOTION_FRAME.png "
@@ -90,17 +91,6 @@ def parse_frames(text: str | None, last: int) -> list[int]:
     return frames
 
 
-def _source(motion: str) -> str:
-    from ..core.motion import BUILTIN
-
-    if motion.lower() in BUILTIN:
-        return motion.lower()
-    if not Path(motion).exists() and Path(motion).suffix == "" and "/" not in motion:
-        raise ArmsAnimationError(f"--motion: unknown motion {motion!r} "
-                                 f"(expected {', '.join(BUILTIN)} or a motion file)")
-    return motion
-
-
 def _stem(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]+", "_", name).strip("_") or "motion"
 
@@ -132,8 +122,7 @@ def make_plan(options: argparse.Namespace) -> dict:
     from ..core.pipeline import build
 
     resolution = parse_resolution(options.resolution)
-    source = _source(options.motion)
-    animation = build(source, stature=options.stature, clamp=options.clamp)
+    animation = build(options.motion, stature=options.stature, clamp=options.clamp)
     frames = parse_frames(options.frames, animation.frames)
     if options.out is None and options.video is None and options.save is None:
         options.out = "out"

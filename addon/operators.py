@@ -101,7 +101,7 @@ class ARMS_ANIMATION_OT_animate(_Guarded, bpy.types.Operator):
                 return {"CANCELLED"}
             source = bpy.path.abspath(self.filepath)
         else:
-            source = self.motion.lower()
+            source = self.motion  # BENDING or LIFTING: the core knows the built-ins by name
         animation = animate(context.scene, source, self.clamp)
         for warning in animation.warnings:
             self.report({"WARNING"}, warning)

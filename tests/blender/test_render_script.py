@@ -64,7 +64,8 @@ def test_runs_from_a_clone_under_any_directory_name(tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--motion", "dancing"], "unknown motion 'dancing'"),
+    (["--motion", "dancing"], "dancing: no such motion file, nor a built-in motion (built-in: "
+                              "bending, lifting)"),
     (["--motion", "{broken}"], "not valid TOML"),
     (["--frames", "1,x"], "--frames: 'x'"),
     (["--frames", "100-130"], "frame 130 is outside 1..125"),
