@@ -16,7 +16,7 @@ import bpy
 import numpy as np
 
 from ..core.anthropometry import ANKLE_HEIGHT
-from ..core.skeleton import INDEX, NODES, PARENTS, side
+from ..core.skeleton import INDEX, NODES, PARENT_INDEX, PARENTS, side
 from . import compat
 from .armature import neutral_positions
 
@@ -76,34 +76,46 @@ def stick(start: np.ndarray, end: np.ndarray, radius: float, segments: int = 10,
     return verts, faces
 
 
-def box(low: np.ndarray, high: np.ndarray):
-    """Vertices and outward quads of an axis-aligned box."""
-    verts = np.array([[(low, high)[i >> k & 1][k] for k in range(3)] for i in range(8)])
+def box(low: np.ndarray, high: np.ndarray, origin: np.ndarray | None = None,
+        axes: np.ndarray | None = None):
+    """Vertices and outward quads of a box ``low``..``high`` in the frame ``origin``, ``axes``.
+
+    ``axes``' columns are the frame's x, y, z (a right-handed rotation); by
+    default the box is axis-aligned in world coordinates.
+    """
+    local = np.array([[(low, high)[i >> k & 1][k] for k in range(3)] for i in range(8)])
+    verts = local if axes is None else local @ np.asarray(axes).T
+    if origin is not None:
+        verts = verts + origin
     faces = [(0, 2, 3, 1), (4, 5, 7, 6), (0, 1, 5, 4), (2, 6, 7, 3), (0, 4, 6, 2), (1, 3, 7, 5)]
     return verts, faces
 
 
-def _hand(wrist: np.ndarray, toward_midline: float, stature: float):
-    """A flat hand along +Y (the neutral forearm), thumb up: palm facing the midline.
+def _hand(elbow: np.ndarray, wrist: np.ndarray, stature: float):
+    """A flat hand continuing the forearm, thumb up and palm toward the midline.
 
-    Its flat side shows wrist flexion and twist; the thumb (on top, on the
-    forward edge) shows which way the hand has turned.
+    Its flat side shows wrist flexion and twist; the thumb (on top, toward the
+    fingers) shows which way the hand has turned.
     """
+    along = (wrist - elbow) / np.linalg.norm(wrist - elbow)
+    up = _Z - along * along[2]
+    up = up / np.linalg.norm(up) if np.linalg.norm(up) > 0.1 else _Y
+    axes = np.column_stack((np.cross(along, up), along, up))  # x across the palm's thickness
     length, width, thick = HAND * stature, 0.05 * stature, 0.016 * stature
-    palm = box(wrist + [-thick / 2, JOINT * stature * 0.5, -width / 2],
-               wrist + [thick / 2, length, width / 2])
-    base = wrist + [0.0, 0.35 * length, width / 2]
-    thumb = stick(base, base + [toward_midline * 0.1 * length, 0.35 * length, 0.25 * length],
-                  0.007 * stature)
-    return palm, thumb
+    palm = box(np.array([-thick / 2, 0.5 * JOINT * stature, -width / 2]),
+               np.array([thick / 2, length, width / 2]), wrist, axes)
+    midline = -float(np.sign(wrist[0]))
+    base = wrist + axes @ [0.0, 0.35 * length, width / 2]
+    tip = base + axes @ [midline * 0.1 * length, 0.35 * length, 0.25 * length]
+    return palm, stick(base, tip, 0.007 * stature)
 
 
 def _foot(ankle: np.ndarray, stature: float):
     """A box from the heel to the toes, from the floor up to the ankle joint."""
     length, width = FOOT * stature, 0.055 * stature
     floor = ankle[2] - ANKLE_HEIGHT * stature
-    return box(ankle + [-width / 2, -0.22 * length, floor - ankle[2]],
-               ankle + [width / 2, 0.78 * length, -0.2 * ANKLE_HEIGHT * stature])
+    return box(np.array([-width / 2, -0.22 * length, floor - ankle[2]]),
+               np.array([width / 2, 0.78 * length, -0.2 * ANKLE_HEIGHT * stature]), ankle)
 
 
 def _pieces(heads: np.ndarray, stature: float):
@@ -120,8 +132,8 @@ def _pieces(heads: np.ndarray, stature: float):
     yield ("head", *stick(nose, nose + _Y * 0.9 * HEAD * stature, 0.45 * HEAD * stature,
                           end_radius=0.0), FACE, False)
     for name in ("left_wrist", "right_wrist"):
-        wrist = heads[INDEX[name]]
-        for piece in _hand(wrist, -float(np.sign(wrist[0])), stature):
+        elbow = heads[PARENT_INDEX[INDEX[name]]]
+        for piece in _hand(elbow, heads[INDEX[name]], stature):
             yield (name, *piece, _colour(name), False)
     for name in ("left_ankle", "right_ankle"):
         yield (name, *_foot(heads[INDEX[name]], stature), _colour(name), False)

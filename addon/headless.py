@@ -1,8 +1,11 @@
-"""The headless render (``scripts/render_frames.py``): options, checks, then Blender.
+"""The headless render (``scripts/render_frames.py``, ``arms-animation render``): options,
+checks, then Blender.
 
 Every option is checked, and the motion evaluated by the core, before
 anything is built or written: bad input is one ``error: ...`` line on stderr
-and exit status 2, with nothing written.
+and exit status 2, with nothing written. This module imports without
+``bpy`` (the command line parses options and says what is missing first);
+only ``run_plan`` loads Blender.
 """
 
 from __future__ import annotations
