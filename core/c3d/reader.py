@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import ArmsAnimationError
 from .data import read_data
-from .format import C3DStructure, Parameter, inspect_c3d
+from .format import C3DStructure, inspect_c3d
 
 TYPES = ("marker", "angle", "force", "moment", "power", "scalar")
 _TYPE_GROUPS = {"angle": ("ANGLES", "ANGLE_UNITS", "deg"), "force": ("FORCES", "FORCE_UNITS", "N"),
@@ -184,4 +184,4 @@ def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording
         warnings=tuple(warnings))
 
 
-__all__ = ["Recording", "read_c3d", "Parameter", "TYPES"]
+__all__ = ["Recording", "read_c3d", "TYPES"]
