@@ -64,14 +64,14 @@ def summarise(rec: Recording, pattern: str | None = None) -> C3DSummary:
     xyz = rec.points[:, chosen]
     scale = np.array([_PER_METRE[rec.point_units] if rec.types[k] == "marker" else 1.0
                       for k in chosen])
-    valid = np.isfinite(xyz).all(axis=2)  # (frames, chosen)
-    lo = np.where(valid[..., None], xyz, np.inf).min(axis=0, initial=np.inf) * scale[:, None]
-    hi = np.where(valid[..., None], xyz, -np.inf).max(axis=0, initial=-np.inf) * scale[:, None]
-    counts = valid.sum(axis=0)
+    valid = np.isfinite(xyz[:, :, 0] + xyz[:, :, 1] + xyz[:, :, 2])  # all three finite
+    only = np.where(valid[..., None], xyz, np.nan)
+    lo = np.fmin.reduce(only, axis=0, initial=np.nan) * scale[:, None]  # NaN: none valid
+    hi = np.fmax.reduce(only, axis=0, initial=np.nan) * scale[:, None]
+    counts, lo, hi = valid.sum(axis=0).tolist(), lo.tolist(), hi.tolist()
     points = tuple(
-        PointSummary(rec.labels[k], rec.descriptions[k], rec.types[k], rec.units[k], int(n),
-                     tuple(map(float, lo[i])) if n else None,
-                     tuple(map(float, hi[i])) if n else None)
+        PointSummary(rec.labels[k], rec.descriptions[k], rec.types[k], rec.units[k], n,
+                     tuple(lo[i]) if n else None, tuple(hi[i]) if n else None)
         for i, (k, n) in enumerate(zip(chosen, counts, strict=True)))
     return C3DSummary(rec.path, rec.frames, rec.first_frame, rec.rate, rec.point_units, points,
                       len(rec.labels), rec.analog_labels, rec.analog_units, rec.analog_rate,

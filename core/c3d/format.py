@@ -10,6 +10,7 @@ damaged file costs at most a read of its header and parameter blocks.
 
 from __future__ import annotations
 
+import math
 import os
 import stat
 import struct
@@ -204,7 +205,7 @@ class _Walk:
                 self.need(pos, body + 2 + ndims, f"parameter {name}")
                 dims = tuple(buf[body + 2 : body + 2 + ndims])
                 values_at = body + 2 + ndims
-                values_end = values_at + int(np.prod(dims, dtype=np.int64)) * abs(ptype)
+                values_end = values_at + math.prod(dims) * abs(ptype)
                 self.need(pos, values_end + 1, f"parameter {name}")
                 if offset and values_end > name_end + offset:
                     raise self.fail(pos, f"parameter {name} holds {values_end - values_at} "
