@@ -421,3 +421,16 @@ def test_damaged_copies_read_or_are_refused_in_one_line_never_crash(ours, tmp_pa
                 assert "\n" not in str(err)
             else:
                 assert rec.points.shape[:2] == rec.residuals.shape
+
+
+def test_a_description_into_the_next_record_or_a_pointer_into_the_data_is_tolerated(ours):
+    from arms_animation.core.c3d.format import inspect_c3d
+
+    path, pos = ours
+    desc = _values_at(path, "POINT", "USED") + 2  # the byte giving its description's length
+    _reads_right(_patch(path, "desc.c3d", (desc, "B", 200)), pos, "description of parameter USED")
+    last = inspect_c3d(path).layout[-1][0]
+    nchars = abs(struct.unpack_from("b", path.read_bytes(), last)[0])
+    rec = _reads_right(_patch(path, "pointer.c3d", (last + 2 + nchars, "H", 4000)), pos,
+                       "would lie in the data")
+    assert rec.labels[0] == "BACK"
