@@ -104,3 +104,18 @@ def test_bad_stature(scene):
         create_model(scene, 9.0)
     assert len(bpy.data.objects) == 0
     assert scene.frame_end == frame_end
+
+
+def test_an_older_blender_is_refused_before_anything_registers(monkeypatch):
+    import arms_animation
+    from arms_animation.core.errors import ArmsAnimationError
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    monkeypatch.setattr(compat, "MIN_BLENDER", (99, 0, 0))  # as if this Blender were too old
+    found = ".".join(map(str, bpy.app.version))
+    with pytest.raises(ArmsAnimationError) as caught:
+        arms_animation.register()
+    assert str(caught.value) == (f"Arms Animation needs Blender 99.0.0 or newer; "
+                                 f"this is Blender {found}")
+    assert not hasattr(bpy.types.Scene, "arms_animation")
+    assert "ARMS_ANIMATION_OT_create_model" not in dir(bpy.types)
