@@ -119,7 +119,7 @@ def test_arms_animation_render_is_the_same_command(tmp_path):
                          timeout=120)
     assert bad.returncode == 2 and not (tmp_path / "no").exists()
     assert bad.stderr.strip().splitlines() == [bad.stderr.strip()]
-    assert "plausible stature" in bad.stderr
+    assert "plausible stature" in bad.stderr and "(option --stature)" in bad.stderr
 
 
 def test_views_show_a_forward_raise_from_the_side_and_the_front_faces_the_camera():
