@@ -12,9 +12,10 @@ the project stands between the user and is owned here (SPEC section 7):
   field that depends on the frame count is patched here (header words 4, 5
   and 9, POINT:FRAMES, DATA_START, LONG_FRAMES, TRIAL:ACTUAL_END_FIELD) and
   :mod:`.writer` writes the data block with numpy;
-- it reads a file of more than 65,535 frames whole (to the end of the file)
-  only when the file has no ROTATION group: the ROTATION and EZC3D groups it
-  appends are dropped, from every file, so there is one layout;
+- it reads a file whose header says 65,535 for the last frame to the end of
+  the file, and only when the file has no ROTATION group: the ROTATION and
+  EZC3D groups it appends are dropped, from every file, so there is one
+  layout, and such a file ends at its last frame (:func:`padding`);
 - a label over 255 characters makes an unreadable file: :mod:`.writer` refuses
   labels over 16 before ezc3d is called.
 
@@ -98,6 +99,17 @@ def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles):
     put("TRIAL", "ACTUAL_START_FIELD", _INT, np.array(_words(first_frame)))
     put("TRIAL", "ACTUAL_END_FIELD", _INT, np.array(_words(first_frame)))  # one frame
     return c
+
+
+def padding(end: int, frames: int, first_frame: int) -> bytes:
+    """Zeros after the last frame, at byte ``end``, up to the next 512-byte block.
+
+    None where the header's last frame says 65535: ezc3d then reads frames up to
+    the end of the file, and would take padding for one or two more frames.
+    """
+    if first_frame + frames - 1 >= HEADER_FRAME_LIMIT:
+        return b""
+    return bytes(-end % BLOCK)
 
 
 def _is_long(frames: int, first_frame: int) -> bool:

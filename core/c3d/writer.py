@@ -16,8 +16,8 @@ damages an existing one.
 Frames: the header's frame fields are 16-bit. Beyond them the range goes in
 TRIAL:ACTUAL_START_FIELD / ACTUAL_END_FIELD (two 16-bit words each, which BTK,
 the ``c3d`` package and our reader use) and POINT:LONG_FRAMES (a 32-bit float,
-exact up to 2**24 frames), and ezc3d reads the frames up to the end of the
-file: so a long file has no padding after its last frame.
+exact up to 2**24 frames: the limit here); ezc3d reads such a file to its end
+(see :mod:`.ezc3d_traps`).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ import numpy as np
 from ..errors import ArmsAnimationError
 from ..paths import check_output_path
 from ..skeleton import DESCRIPTIONS, LABELS
-from .ezc3d_traps import HEADER_FRAME_LIMIT, sections
+from .ezc3d_traps import HEADER_FRAME_LIMIT, padding, sections
 from .format import BLOCK, inspect_c3d
 
 MAX_LABEL = 16  # SPEC section 7; C3D readers commonly allow 16 (older ones 4)
@@ -67,7 +67,7 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
     pos = _positions(positions)
     frames = pos.shape[0]
     fps = _fps(fps)
-    first_frame = _first_frame(first_frame, frames)
+    first_frame = _first_frame(first_frame)
     screen = _screen(screen)
     labels = _strings("labels", labels, MAX_LABEL, pos.shape[1])
     descriptions = _strings("descriptions", descriptions, MAX_DESCRIPTION, pos.shape[1])
@@ -88,8 +88,7 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
         with open(tmp, "wb") as fh:
             fh.write(head)
             _write_frames(fh, pos, angle_values)
-            if first_frame + frames - 1 < HEADER_FRAME_LIMIT:  # long files end at a frame
-                fh.write(bytes(-fh.tell() % BLOCK))
+            fh.write(padding(fh.tell(), frames, first_frame))
         _verify(tmp, target, frames, len(labels) + len(angle_labels), fps, first_frame)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a C3D is an ordinary file
         os.replace(tmp, target)
@@ -198,7 +197,7 @@ def _finite(what: str, values: np.ndarray, limit: float, unit: str) -> None:
             raise ArmsAnimationError(f"{what}{point} at frame {f + 1} is {kind}")
 
 
-def _first_frame(first_frame, frames: int) -> int:
+def _first_frame(first_frame) -> int:
     if isinstance(first_frame, bool) or not isinstance(first_frame, numbers.Integral):
         raise ArmsAnimationError(f"first frame {first_frame!r} is not a whole number")
     if not 1 <= first_frame <= HEADER_FRAME_LIMIT:
