@@ -120,7 +120,7 @@ class _Fail(ArmsAnimationError):
     pass
 
 
-def _open_regular(path: str):
+def open_regular(path: str):
     """Open a regular file for reading; a FIFO, device or directory is refused at once."""
     try:
         st = os.stat(path)
@@ -211,7 +211,9 @@ class _Walk:
                                     f"{values_end - name_end - offset} bytes before they end")
                 rec_end = values_end + 1 + buf[values_end]
                 if offset and rec_end > name_end + offset:
-                    rec_end = name_end + offset  # its description is cut short: values intact
+                    self.warnings.append(f"the description of parameter {name} runs into the "
+                                         "next record: cut there")
+                    rec_end = name_end + offset
                 self.need(pos, rec_end, f"parameter {name}")
                 self.records.append((gid, name, ptype, dims, bytes(buf[values_at:values_end]),
                                      self.base + pos))
@@ -256,7 +258,7 @@ def _float(raw: bytes, processor: int) -> float:
 def inspect_c3d(path: str | os.PathLike) -> C3DStructure:
     """Header and parameters of ``path`` and the data layout they settle; nothing else read."""
     p = str(path)
-    fh, size = _open_regular(p)
+    fh, size = open_regular(p)
     with fh:
         try:
             return _inspect(p, fh, size)
