@@ -321,6 +321,13 @@ def test_messages_name_the_culprit(tmp_path, call, culprit):
         write_c3d(target, _motion(2), call.pop("fps", 25), **call)
 
 
+def test_more_frames_than_a_c3d_file_counts_exactly_are_refused_at_once(tmp_path):
+    too_many = np.broadcast_to(np.zeros(3), (2**24 + 1, 1, 3))  # a view: no 400 MB array
+    with pytest.raises(ArmsAnimationError, match="16,777,217 frames .*16,777,216"):
+        write_c3d(tmp_path / "m.c3d", too_many, 25, labels=["A"], descriptions=[""])
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_unwritable_directory_is_refused(read_only_dir):
     before = _listing(read_only_dir)
     with pytest.raises(ArmsAnimationError, match="not writable"):
