@@ -32,6 +32,7 @@ STRAIGHT = np.radians(2.0)  # below this bend a limb's plane is undefined (SPEC 
 BENT = np.radians(20.0)  # above it the hinge's side is plain: sets the twist's reference
 LIMBS = tuple((f"{s}_{a}", f"{s}_{b}", f"{s}_{c}") for s in ("left", "right")
               for a, b, c in (("hip", "knee", "ankle"), ("shoulder", "elbow", "wrist")))
+_NEWTON = 12  # steps from the bound: quadratic convergence, round-off long before 12
 _STAND_IN = 0.01  # weight of the stand-in direction: it settles only what the points leave open
 LIMB_JOINTS = tuple(n for limb in LIMBS for n in limb)  # the 12 of the error targets
 
@@ -161,12 +162,44 @@ def rigid_fit(template: np.ndarray, measured: np.ndarray, weights: np.ndarray | 
         np.stack((syz - szy, sxx - syy - szz, sxy + syx, szx + sxz), -1),
         np.stack((szx - sxz, sxy + syx, syy - sxx - szz, syz + szy), -1),
         np.stack((sxy - syx, szx + sxz, syz + szy, szz - sxx - syy), -1)), axis=-2)
-    q = np.linalg.eigh(n)[1][..., -1]
+    bound = 0.5 * np.einsum("fk,fki,fki->f", w, t, t) + 0.5 * np.einsum("fk,fki,fki->f", w, m, m)
+    q = _largest_eigenvector(n, bound)
     q = np.where(q[:, :1] < 0, -q, q)
     enough = np.count_nonzero(w > 0, axis=1) >= (3 if centred else 2)
     q[~enough] = np.nan
     shift = cm - quat.rotate(q, ct) if centred else np.zeros((len(q), 3))
     return q, shift
+
+
+def _largest_eigenvector(n: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """The unit eigenvector of the largest eigenvalue of symmetric traceless ``(f, 4, 4)``.
+
+    Theobald's QCP idea (2005): Newton on the characteristic polynomial from an
+    upper bound of the eigenvalue, then a column of the adjugate of N - lambda I
+    (by Cayley-Hamilton); all elementwise, several times faster than ``eigh``'s
+    LAPACK call per matrix, and equal to it to round-off.
+    """
+    n2 = n @ n
+    p2 = np.einsum("fii->f", n2)
+    p3 = np.einsum("fij,fji->f", n2, n)
+    p4 = np.einsum("fij,fij->f", n2, n2)
+    c2, c1, c0 = -p2 / 2, -p3 / 3, (p2 * p2 - 2 * p4) / 8
+    lam = bound
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for _ in range(_NEWTON):
+            value = ((lam * lam + c2) * lam + c1) * lam + c0
+            slope = (4 * lam * lam + 2 * c2) * lam + c1
+            lam = lam - np.where(slope != 0, value / slope, 0.0)
+        a = n - lam[:, None, None] * np.eye(4)
+        a2 = a @ a
+        a3 = a2 @ a
+        t1, t2, t3 = (np.einsum("fii->f", x) for x in (a, a2, a3))
+        e2, e3 = (t1 * t1 - t2) / 2, (t1**3 - 3 * t1 * t2 + 2 * t3) / 6
+        adjugate = -(a3 - t1[:, None, None] * a2 + e2[:, None, None] * a
+                     - e3[:, None, None] * np.eye(4))
+        column = np.argmax(np.einsum("fij,fij->fj", adjugate, adjugate), axis=1)
+        q = np.take_along_axis(adjugate, column[:, None, None], 2)[..., 0]
+        return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
 def _neck_cluster(centres, node_offsets, q_back, neck_at, forward) -> np.ndarray:
