@@ -227,3 +227,35 @@ def test_the_y_up_sample_fits_through_its_mapping_file():
         pytest.skip(f"{mapping} has not landed (branch centres)")
     report = fit(sample("dynamic.C3D"), markers=str(mapping)).report
     assert report["fitted_frames"] > 100 and report["rmse_mm"] < 8.0
+
+
+def test_the_refinement_reaches_scipys_least_squares_optimum():
+    from scipy.optimize import least_squares
+
+    measured, _ = subject_motion(frames=6, seed=3)
+    noisy = measured + np.random.default_rng(8).normal(scale=0.01, size=measured.shape)
+    closed = fit_centres(centres(noisy), 100.0).animation
+    refined = fit_centres(centres(noisy), 100.0, refine=True).animation
+    balls = [AT[n] for n in ("back", "neck", "left_hip", "right_hip", "left_shoulder",
+                             "right_shoulder")]
+    hinges = [AT[n] for n in ("left_knee", "right_knee", "left_elbow", "right_elbow")]
+
+    def residuals(x, f):
+        art = closed.articulations[f : f + 1].copy()
+        for k, j in enumerate(balls):
+            turn = x[3 + 3 * k : 6 + 3 * k]
+            angle = np.linalg.norm(turn)
+            art[0, j] = quat.multiply(art[0, j], quat.from_axis_angle(
+                turn if angle else (1, 0, 0), angle))
+        for k, j in enumerate(hinges):
+            flexion = 2 * np.arctan2(art[0, j, 1], art[0, j, 0]) + x[21 + k]
+            art[0, j] = quat.from_axis_angle((1, 0, 0), flexion)
+        root = closed.root[f : f + 1] + x[:3]
+        return (model.positions(art, closed.offsets, root) - noisy[f : f + 1]).ravel()
+
+    for f in range(len(noisy)):
+        best = least_squares(residuals, np.zeros(25), args=(f,), xtol=1e-12, ftol=1e-12)
+        ours = np.sum((refined.positions[f] - noisy[f]) ** 2)
+        start = np.sum((closed.positions[f] - noisy[f]) ** 2)
+        assert ours <= 2 * best.cost * (1 + 1e-6) + 1e-12  # cost is half the sum of squares
+        assert start > 2 * best.cost * 1.01  # the closed form alone is not the optimum
