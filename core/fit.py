@@ -153,7 +153,7 @@ def rigid_fit(template: np.ndarray, measured: np.ndarray, weights: np.ndarray | 
         ct = np.einsum("fk,fki->fi", w, t) / total
         cm = np.einsum("fk,fki->fi", w, m) / total
         t, m = t - ct[:, None], m - cm[:, None]
-    s = np.einsum("fk,fka,fkb->fab", w, t, m)
+    s = (t * w[..., None]).transpose(0, 2, 1) @ m  # cross-covariance sum_k w t m^T
     sxx, sxy, sxz = s[:, 0, 0], s[:, 0, 1], s[:, 0, 2]
     syx, syy, syz = s[:, 1, 0], s[:, 1, 1], s[:, 1, 2]
     szx, szy, szz = s[:, 2, 0], s[:, 2, 1], s[:, 2, 2]
@@ -162,7 +162,7 @@ def rigid_fit(template: np.ndarray, measured: np.ndarray, weights: np.ndarray | 
         np.stack((syz - szy, sxx - syy - szz, sxy + syx, szx + sxz), -1),
         np.stack((szx - sxz, sxy + syx, syy - sxx - szz, syz + szy), -1),
         np.stack((sxy - syx, szx + sxz, syz + szy, szz - sxx - syy), -1)), axis=-2)
-    bound = 0.5 * np.einsum("fk,fki,fki->f", w, t, t) + 0.5 * np.einsum("fk,fki,fki->f", w, m, m)
+    bound = 0.5 * np.sum(w * (np.sum(t * t, axis=2) + np.sum(m * m, axis=2)), axis=1)
     q = _largest_eigenvector(n, bound)
     q = np.where(q[:, :1] < 0, -q, q)
     enough = np.count_nonzero(w > 0, axis=1) >= (3 if centred else 2)

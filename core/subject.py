@@ -70,7 +70,7 @@ def from_centres(centres: np.ndarray) -> Subject:
                 continue
             p = points[whole]
             frame = body_frame((p[:, 2] + p[:, 3]) / 2, p[:, 0], p[:, 2], p[:, 3])
-        local = np.einsum("fji,fkj->fki", frame, p[:, 1:] - p[:, :1])  # R^T (p - root)
+        local = (p[:, 1:] - p[:, :1]) @ frame  # rows R^T (p - root)
         template = np.median(local, axis=0)
         template[0, :2] = 0.0  # z aims exactly at ``up``: its offset is straight along z
         for k, node in enumerate(members[1:]):
