@@ -18,15 +18,19 @@ def add(commands) -> None:
     p.add_argument("--clamp", action="store_true",
                    help="limit out-of-range keys to the anatomical range, with a warning, "
                    "instead of refusing them")
+    p.add_argument("--angles", action="store_true",
+                   help="also write the clinical joint angles (LHipAngles ... RPelvisAngles, "
+                   "degrees, as Plug-in Gait names them) after the 15 joint centres")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> None:
-    write(args.motion, Path(args.output), args.stature, args.fps, args.frames, args.clamp)
+    write(args.motion, Path(args.output), args.stature, args.fps, args.frames, args.clamp,
+          args.angles)
 
 
 def write(motion: str, output: Path, stature: float | None = None, fps: float | None = None,
-          frames: int | None = None, clamp: bool = False) -> None:
+          frames: int | None = None, clamp: bool = False, angles: bool = False) -> None:
     from ..core.c3d import write_c3d
     from ..core.paths import check_output_path
     from ..core.pipeline import build
@@ -35,6 +39,11 @@ def write(motion: str, output: Path, stature: float | None = None, fps: float | 
     animation = build(motion, stature=stature, fps=fps, frames=frames, clamp=clamp)
     for warning in animation.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    write_c3d(output, animation.positions, animation.fps)
+    extra = {}
+    if angles:
+        from ..core.angles import clinical_angles
+
+        extra["angles"] = clinical_angles(animation.articulations, up=animation.screen[1])
+    write_c3d(output, animation.positions, animation.fps, **extra)
     print(f"{output}: {animation.name}, {animation.frames} frames at {animation.fps:g} fps, "
-          f"stature {animation.stature:g} m")
+          f"stature {animation.stature:g} m" + (", with joint angles" if angles else ""))

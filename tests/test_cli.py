@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
@@ -215,3 +216,66 @@ def test_info_on_damaged_files(name):
 def test_info_on_a_missing_file(tmp_path):
     result = run("info", tmp_path / "none.c3d")
     assert result.returncode == 2 and result.stderr.startswith("error: ")
+
+
+def _writer_takes_angles() -> bool:
+    import inspect
+
+    from arms_animation.core.c3d import write_c3d
+
+    return "angles" in inspect.signature(write_c3d).parameters
+
+
+needs_angle_writer = pytest.mark.skipif(not _writer_takes_angles(),
+                                        reason="write_c3d(..., angles=) has not landed yet")
+
+
+@needs_angle_writer
+def test_generate_angles_writes_the_twelve_angle_points_after_the_centres(tmp_path):
+    import ezc3d
+
+    out = tmp_path / "bending.c3d"
+    result = run("generate", "bending", "-o", out, "--angles")
+    assert result.returncode == 0, result.stderr
+    c3d = ezc3d.c3d(str(out))
+    point = c3d["parameters"]["POINT"]
+    labels = [label.strip() for label in point["LABELS"]["value"]]
+    from arms_animation.core.angles import ANGLE_LABELS
+    from arms_animation.core.skeleton import LABELS
+
+    assert labels == list(LABELS) + list(ANGLE_LABELS)
+    assert [a.strip() for a in point["ANGLES"]["value"]] == list(ANGLE_LABELS)
+    elbow = c3d["data"]["points"][:3, labels.index("LElbowAngles")]  # (xyz, frames)
+    assert np.allclose(elbow[0, [0, 62, 124]], [0, 135, 0], atol=0.01)
+
+
+@needs_angle_writer
+def test_anatomical_keys_come_back_in_the_angles_at_their_key_frames(tmp_path):
+    from arms_animation.core.c3d import read_c3d
+
+    keys = {  # joint: (label, [(frame, flexion, abduction, rotation)])
+        "right_shoulder": ("RShoulderAngles", [(1, 30, 40, -20), (20, 100, 80, 50)]),
+        "left_shoulder": ("LShoulderAngles", [(5, -30, 10, 60), (15, 120, -20, 0)]),
+        "right_hip": ("RHipAngles", [(1, 20, 10, 5), (20, -10, 30, -30)]),
+        "left_knee": ("LKneeAngles", [(1, 10, 0, 0), (20, 120, 0, 0)]),
+        "right_elbow": ("RElbowAngles", [(3, 45, 0, 0), (18, 140, 0, 0)]),
+        "neck": ("RSpineAngles", [(1, 20, -15, 30), (20, -10, 10, -20)]),
+        "back": ("RPelvisAngles", [(1, 5, 10, 90), (20, -15, -20, -170)]),
+    }
+    text = "fps = 25\nframes = 20\n"
+    for joint, (_, rows) in keys.items():
+        hinge = joint.endswith(("elbow", "knee"))
+        cells = [f"{{ frame = {f}, flexion = {x}" + ("" if hinge else f", abduction = {y}, "
+                                                          f"rotation = {z}") + " }"
+                 for f, x, y, z in rows]
+        text += f"[joints.{joint}]\nkeys = [{', '.join(cells)}]\n"
+    motion = tmp_path / "keys.toml"
+    motion.write_text(text)
+    out = tmp_path / "keys.c3d"
+    result = run("generate", motion, "-o", out, "--angles")
+    assert result.returncode == 0, result.stderr
+    recording = read_c3d(out)
+    for label, rows in keys.values():
+        values = recording.point(label)
+        for frame, *expected in rows:
+            assert np.allclose(values[frame - 1], expected, atol=0.01), (label, frame)
