@@ -64,9 +64,7 @@ def build(
         height = motion.stature or DEFAULT_STATURE
     node_offsets = offsets(height) if motion.offsets is None else motion.offsets
     articulations, warnings = motions.articulations(motion, clamp)
-    points = positions(articulations, node_offsets)
     root = motions.root_positions(motion)
-    if root is not None:
-        points += root[:, None, :]
-    return Animation(motion.name, motion.fps, height, articulations, points, node_offsets,
+    return Animation(motion.name, motion.fps, height, articulations,
+                     positions(articulations, node_offsets, root), node_offsets,
                      tuple(warnings), root=root)

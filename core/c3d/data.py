@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ArmsAnimationError
-from .format import DEC, MIPS, C3DStructure, decode_floats
+from .format import DEC, MIPS, C3DStructure, decode_floats, open_regular
 
 CHUNK_BYTES = 1 << 22  # 4 MiB: long sequential reads, small next to any result
 
@@ -24,6 +24,8 @@ def validity(word: np.ndarray, is_float: bool) -> np.ndarray:
     """
     if not is_float:
         return word.astype(np.int16)
+    if word.size and -2.0**31 < word.min() and word.max() < 2.0**31:  # NaN fails both
+        return word.astype(np.int32).astype(np.int16)  # the common case: one cast
     low = np.fmod(np.trunc(word), 65536.0)  # exact in floating point
     low[~np.isfinite(low)] = -1.0
     return low.astype(np.int32).astype(np.int16)  # integer casts wrap: the low 16 bits
@@ -35,7 +37,8 @@ def _chunks(s: C3DStructure):
     order = ">" if s.processor == MIPS else "<"
     dtype = np.dtype(order + ("f4" if s.is_float else "i2"))
     step = max(1, CHUNK_BYTES // max(s.frame_bytes, 1))
-    with open(s.path, "rb") as fh:
+    fh, _ = open_regular(s.path)
+    with fh:
         fh.seek(s.data_start)
         for start in range(0, s.frame_count, step):
             n = min(step, s.frame_count - start)
@@ -101,8 +104,8 @@ def read_data(s: C3DStructure, factors: np.ndarray, zero_is_gap: bool, warnings:
             invalid |= (block[:, :, :3] == 0).all(axis=2)
         res = residuals[start:stop]
         np.multiply(word & 0xFF, point_scale, out=res)
-        np.copyto(res, np.nan, where=invalid)
-        np.copyto(out, np.nan, where=invalid[:, :, None])
+        res[invalid] = np.nan
+        out[invalid] = np.nan
         if channels:
             values = raw[:, 4 * n : 4 * n + channels * spf]
             if unsigned and not s.is_float:
