@@ -54,7 +54,8 @@ def trial(path: str) -> Trial:
     else:
         from .fit import fit  # the heavy path, only for a recording without our angles
 
-        result = fit(recording)
+        with np.errstate(invalid="ignore", divide="ignore"):  # gaps are NaN, said in the table
+            result = fit(recording)
         animation = result.animation
         angles = clinical_angles(animation.articulations, up=recording.y_screen)
         if animation.valid is not None:

@@ -86,3 +86,27 @@ def test_our_file_against_itself_through_the_fit_gives_zero(tmp_path):
     assert result.returncode == 0, result.stderr
     figures = json.loads((tmp_path / "b.json").read_text())
     assert all(v["rms_deg"] == [0, 0, 0] for v in figures["angles"].values())
+
+
+@needs_fit
+def test_fitting_on_the_way_reads_the_same_angles_as_the_files_own(tmp_path):
+    """bending vs lifting: once from files with angle points, once fitted from the centres."""
+    files = {}
+    for motion in ("bending", "lifting"):
+        for extra in ((), ("--angles",)):
+            out = tmp_path / f"{motion}{'_angles' if extra else ''}.c3d"
+            assert run("generate", motion, "-o", out, *extra).returncode == 0
+            files[motion, bool(extra)] = out
+    figures = {}
+    for own in (True, False):
+        out = tmp_path / f"{own}.json"
+        result = run("compare", files["bending", own], files["lifting", own], "--json", out)
+        assert result.returncode == 0, result.stderr
+        figures[own] = json.loads(out.read_text())
+    assert figures[True]["angles_from"] == ["the file's own angle points"] * 2
+    assert figures[False]["angles_from"][0].startswith("fitted")
+    for label in ("LElbowAngles", "RElbowAngles", "LShoulderAngles", "RShoulderAngles"):
+        own, fitted = (np.array(figures[k]["angles"][label]["rms_deg"]) for k in (True, False))
+        # a straight arm (lifting) shows no twist to joint centres: shoulder z is the fit's guess
+        assert own[0] > 10 and np.allclose(own[:2], fitted[:2], atol=0.5), label
+    assert figures[True]["positions"]["LWJC"]["rmse_mm"] > 100  # both in the model's space
