@@ -154,8 +154,8 @@ def articulation(node: str, angles: ArrayLike) -> np.ndarray:
 def globe(node: str, q: ArrayLike) -> np.ndarray:
     """Plane of elevation, elevation and axial rotation (degrees, (..., 3)) of a shoulder.
 
-    At zero elevation (arm hanging) plane and rotation are one turn: the plane
-    reads 0 and the rotation takes it all.
+    At zero elevation (arm hanging) and at 180 (straight up) plane and rotation
+    are one turn: the plane reads 0 and the rotation takes it all.
     """
     _shoulder(node)
     m = quat.to_matrix(_relative(node, np.asarray(q, dtype=float)))
@@ -163,8 +163,8 @@ def globe(node: str, q: ArrayLike) -> np.ndarray:
     elevation = np.arctan2(sine, m[..., 2, 2])
     pole = sine < 1e-9
     plane = np.where(pole, 0.0, np.arctan2(-m[..., 1, 2], -m[..., 0, 2]))
-    rotation = np.where(pole, np.arctan2(m[..., 1, 0], m[..., 0, 0]) * np.sign(m[..., 2, 2]),
-                        np.arctan2(-m[..., 2, 1], m[..., 2, 0]))
+    at_pole = np.arctan2(m[..., 1, 0], m[..., 0, 0] * np.sign(m[..., 2, 2]))  # hanging or up
+    rotation = np.where(pole, at_pole, np.arctan2(-m[..., 2, 1], m[..., 2, 0]))
     return np.degrees(np.stack((plane, elevation, rotation), axis=-1)) + 0.0  # no -0
 
 

@@ -139,11 +139,20 @@ def test_globe_angles_point_the_arm_where_isb_says(globe, words):
         assert np.allclose(arm, expected, atol=1e-9), (node, words)
 
 
+@pytest.mark.parametrize("elevation", [0, 180])
+@pytest.mark.parametrize("rotation", [-120, -30, 0, 45, 170])
+def test_globe_at_its_poles_reads_plane_0_and_the_whole_turn(elevation, rotation):
+    for node in ("left_shoulder", "right_shoulder"):
+        q = angles.from_globe(node, [0, elevation, rotation])
+        assert same_angles(angles.globe(node, q), [0, elevation, rotation]), node
+
+
 def test_overhead_reaches_past_the_cardan_lock():
-    q = angles.from_globe("right_shoulder", [0, 180, 0])  # arm straight up, raised sideways
-    assert np.allclose(angles.anatomical("right_shoulder", q), [180, 0, 180], atol=1e-6) or \
-        np.allclose(np.abs(angles.anatomical("right_shoulder", q)), [180, 0, 180], atol=1e-6)
-    assert np.allclose(angles.globe("right_shoulder", q)[:2], [0, 180], atol=1e-6)
+    for node in ("left_shoulder", "right_shoulder"):
+        q = angles.from_globe(node, [0, 180, 0])  # arm straight up, raised sideways
+        assert np.allclose(quat.rotate(q, Y), Z, atol=1e-9)
+        assert same_angles(angles.anatomical(node, q), [180, 0, 180])  # Cardan: flexion 180 ...
+        assert same_angles(angles.globe(node, q), [0, 180, 0])  # globe: what was meant
 
 
 def test_the_pelvis_is_read_against_the_labs_own_vertical():
