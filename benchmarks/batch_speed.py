@@ -5,7 +5,8 @@ batch runner and its real worker (read, fit, write C3D and report JSON), in
 this one run, so the ratio holds on a busy machine. Each figure is the best of
 three interleaved runs with joblib's worker processes already started (as in
 any batch longer than a few files); the first, cold run (start-up included) is
-printed too. Target: jobs 2
+printed too, and so is the ratio of pure-Python CPU work of the same size
+through the same runner: the most a run on a busy machine can show. Target: jobs 2
 at least 1.5x the throughput of jobs 1 (this machine has 2 cores).
 """
 
@@ -40,6 +41,28 @@ def one_run(files: list[Path], out: Path, jobs: int) -> float:
     return seconds
 
 
+def burn(file: Path) -> dict:
+    """Pure-Python work of about one fit's CPU time: what the machine's cores give in parallel."""
+    total = 0
+    for i in range(400_000):
+        total += i * i
+    return {"frames": total % 7}
+
+
+def calibration(files: list[Path]) -> float:
+    """Throughput ratio of ``burn`` at jobs 2 against jobs 1: the ceiling on this run's ratio."""
+    batch.run_batch(files[:4], burn, jobs=2)  # workers started
+    times = {jobs: min(timed(lambda j=jobs: batch.run_batch(files, burn, jobs=j))
+                       for _ in range(REPEATS)) for jobs in (1, 2)}
+    return times[1] / times[2]
+
+
+def timed(fn) -> float:
+    start = time.perf_counter()
+    fn()
+    return time.perf_counter() - start
+
+
 def main() -> None:
     copies = int(sys.argv[1]) if len(sys.argv) > 1 else 200
     if not SAMPLE.exists():
@@ -58,12 +81,15 @@ def main() -> None:
             for jobs in (1, 2):
                 runs[jobs].append(one_run(files, out, jobs))
         serial, parallel = min(runs[1]), min(runs[2])
+        ceiling = calibration(files)
     ratio = serial / parallel
     print(f"{copies} copies of {SAMPLE.name}, {os.cpu_count()} cores")
     print(f"--jobs 1: {serial:.2f} s, {copies / serial:.1f} files/s")
     print(f"--jobs 2: {parallel:.2f} s, {copies / parallel:.1f} files/s "
           f"(cold start {cold:.2f} s, {serial / cold:.2f}x)")
     print(f"throughput jobs 2 / jobs 1: {ratio:.2f}x (target >= 1.5x: {verdict(ratio >= 1.5)})")
+    print(f"the same for pure CPU work of the same size: {ceiling:.2f}x (what this machine's "
+          f"cores gave in parallel during this run; load average {os.getloadavg()[0]:.1f})")
 
 
 if __name__ == "__main__":
