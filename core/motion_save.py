@@ -90,9 +90,10 @@ def to_toml(animation: Animation, tolerance: float = 0.0,
                                  option="motion_tolerance")
     times = np.arange(1, animation.frames + 1, dtype=float)
     warnings: list[str] = []
-    lines = [f"name = {_string(animation.name.strip() or 'motion')}",
-             "description = " + _string("keys at every frame" if tolerance == 0 else
-                                        f"keys thinned to {tolerance:g} deg"),
+    keys = "keys at every frame" if tolerance == 0 else f"keys thinned to {tolerance:g} deg"
+    source = f"fitted to {Path(animation.name).name}, " if animation.root is not None else ""
+    lines = [f"name = {_string(_name(animation.name))}",
+             f"description = {_string(source + keys)}",
              f"fps = {animation.fps!r}", f"frames = {animation.frames}"]
     stature = _stature(animation.stature)
     if stature is not None:
@@ -155,6 +156,13 @@ def _root_lines(times: np.ndarray, root: np.ndarray, tolerance: float, root_tole
     lines += [f"  {{ frame = {int(t)}, position = {_vector(p)} }},"
               for t, p in zip(keys_t[keep], keys_p[keep], strict=True)]
     return lines + ["]"]
+
+
+def _name(name: str) -> str:
+    """A fitted recording's name is its path: the motion is named by the file's stem."""
+    if "/" in name or "\\" in name or name.lower().endswith(".c3d"):
+        name = Path(name.replace("\\", "/")).stem
+    return name.strip() or "motion"
 
 
 def _stature(value: float) -> float | None:

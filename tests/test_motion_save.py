@@ -177,3 +177,13 @@ def test_a_failed_save_leaves_an_existing_file_alone(tmp_path):
         motion_save.save(single, tmp_path / "keep.txt")
     assert target.read_text() == "precious"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.toml"]
+
+
+def test_a_fit_named_by_its_recording_path_is_named_by_the_file(tmp_path):
+    fitted = walk()
+    named = pipeline.Animation("/labs/gait/walk 3.c3d", fitted.fps, fitted.stature,
+                               fitted.articulations, fitted.positions, fitted.offsets,
+                               root=fitted.root)
+    motion_save.save(named, tmp_path / "w.toml")
+    assert motion.load(tmp_path / "w.toml").name == "walk 3"
+    assert reload(tmp_path / "w.toml").name == "walk 3"
