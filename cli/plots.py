@@ -38,7 +38,8 @@ def write_plots(folder: str | os.PathLike, fitted: np.ndarray, measured: np.ndar
                 title: str = "") -> list[Path]:
     """``error.png`` and ``sticks.png`` in ``folder``; both ``(frames, 15, 3)`` metres, NaN gaps.
 
-    ``up`` is the lab's vertical (the recording's POINT:Y_SCREEN).
+    ``up`` is the lab's vertical (the recording's POINT:Y_SCREEN); a trunk that
+    plainly stands along another axis overrides it (Y_SCREEN is often absent).
     """
     _axis(up)  # refused before anything is drawn
     canvas, figure_type = _matplotlib()
@@ -104,9 +105,9 @@ def _error_figure(figure_type, error_mm: np.ndarray, fps: float, first_frame: in
 
 def _stick_figure(figure_type, fitted: np.ndarray, measured: np.ndarray, fps: float,
                   first_frame: int, up: str, title: str):
-    vertical, sign = _axis(up)
-    forward, lateral = _horizontal(measured if np.isfinite(measured).any() else fitted, vertical,
-                                   sign)
+    body = measured if np.isfinite(measured).any() else fitted
+    vertical, sign = _vertical(body, up)
+    forward, lateral = _horizontal(body, vertical, sign)
     frames = _strip_frames(fitted)
     figure = figure_type(figsize=(2.3 * max(len(frames), 1) + 1, 8), dpi=110,
                          layout="constrained")
@@ -134,7 +135,8 @@ def _stick_figure(figure_type, fitted: np.ndarray, measured: np.ndarray, fps: fl
             if row == 0:
                 ax.set_title(f"frame {first_frame + frame}\n{frame / fps:.2f} s", fontsize=9)
             ax.set_xlabel(f"{h_name} (m)", fontsize=8)
-        axes[row, 0].set_ylabel(f"{view} view: lab {up} up (m)", fontsize=9)
+        axes[row, 0].set_ylabel(f"{view} view: lab {'+' if sign > 0 else '-'}"
+                                f"{'XYZ'[vertical]} up (m)", fontsize=9)
     handles = [_legend_handle("tree"), _legend_handle("measured")]
     figure.legend(handles=handles, loc="outside lower center", ncols=2, frameon=False,
                   fontsize=9)
@@ -170,6 +172,32 @@ def _axis(up: str) -> tuple[int, float]:
     if len(text) != 2 or text[0] not in "+-" or text[1] not in "XYZ":
         raise ArmsAnimationError(f"up axis {up!r} must be +X, -X, +Y, -Y, +Z or -Z")
     return "XYZ".index(text[1]), -1.0 if text[0] == "-" else 1.0
+
+
+def _vertical(points: np.ndarray, up: str) -> tuple[int, float]:
+    """The lab's vertical: POINT:Y_SCREEN, unless the trunk plainly stands along another axis.
+
+    Many files leave Y_SCREEN out (it then reads +Z) while their lab is Y-up;
+    the body itself says which way is up: ``back`` to ``neck``, else the ankles
+    to ``back``, median over frames.
+    """
+    axis, sign = _axis(up)
+    trunk = points[:, INDEX["neck"]] - points[:, INDEX["back"]]
+    if not np.isfinite(trunk).all(axis=1).any():
+        ankles = (points[:, INDEX["left_ankle"]] + points[:, INDEX["right_ankle"]]) / 2
+        trunk = points[:, INDEX["back"]] - ankles
+    trunk = trunk[np.isfinite(trunk).all(axis=1)]
+    if not len(trunk):
+        return axis, sign
+    median = np.median(trunk, axis=0)
+    length = np.linalg.norm(median)
+    if length == 0:
+        return axis, sign
+    direction = median / length
+    best = int(np.argmax(np.abs(direction)))
+    if abs(direction[best]) > 0.7 and (best, np.sign(direction[best])) != (axis, sign):
+        return best, float(np.sign(direction[best]))
+    return axis, sign
 
 
 def _horizontal(points: np.ndarray, vertical: int, sign: float):
