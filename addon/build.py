@@ -6,29 +6,41 @@ from pathlib import Path
 
 import bpy
 
-from ..core.anthropometry import check_stature
+from ..core.anthropometry import check_stature, offsets
 from ..core.errors import ArmsAnimationError
 from ..core.pipeline import Animation, build
-from .armature import NO_MODEL, build_armature, find_model, neutral_positions, stature_of
+from .armature import (
+    NO_MODEL,
+    build_armature,
+    find_model,
+    find_synthetic,
+    own_collection,
+    rest_heads,
+    stature_of,
+)
 from .figure import build_figure, find_figure
 from .keying import key_animation
 from .stage import build_stage
 
 
 def create_model(scene: bpy.types.Scene, stature: float) -> bpy.types.Object:
-    """Build (or rebuild, replacing the old one and its keys) the scene's model."""
+    """Build (or rebuild, replacing the old one and its keys) the scene's synthetic model.
+
+    Imported recordings in the scene stay as they are.
+    """
     stature = check_stature(stature)
-    remove_model(scene)
-    armature = build_armature(scene, stature)
+    remove_model(find_synthetic(scene))
+    armature = build_armature(scene, offsets(stature), stature)
     build_figure(armature, stature)
-    build_stage(scene, neutral_positions(stature)[None], stature)
+    build_stage(scene, rest_heads(armature)[None], stature)
     return armature
 
 
-def remove_model(scene: bpy.types.Scene) -> None:
-    old = find_model(scene)
+def remove_model(old: bpy.types.Object | None) -> None:
+    """Delete a model: its armature, figure, action, and its collection once empty."""
     if old is None:
         return
+    collection = own_collection(old)
     action = old.animation_data.action if old.animation_data else None
     for obj in find_figure(old):
         mesh = obj.data
@@ -41,22 +53,27 @@ def remove_model(scene: bpy.types.Scene) -> None:
         bpy.data.armatures.remove(data)
     if action is not None and action.users == 0:
         bpy.data.actions.remove(action)
+    if (collection is not None and bpy.data.collections.get(collection.name) == collection
+            and not collection.all_objects and not collection.children):
+        bpy.data.collections.remove(collection)
 
 
-def require_model(scene: bpy.types.Scene) -> bpy.types.Object:
-    model = find_model(scene)
+def require_model(scene: bpy.types.Scene, synthetic: bool = False) -> bpy.types.Object:
+    """The model the user means (``find_model``), or with ``synthetic`` the one *Create Model*
+    made; an error if there is none."""
+    model = find_synthetic(scene) if synthetic else find_model(scene)
     if model is None:
         raise ArmsAnimationError(NO_MODEL)
     return model
 
 
 def animate(scene: bpy.types.Scene, source: str | Path, clamp: bool = False) -> Animation:
-    """Key ``source`` (``bending``, ``lifting`` or a motion file) onto the scene's model.
+    """Key ``source`` (``bending``, ``lifting`` or a motion file) onto the synthetic model.
 
     The core checks everything before Blender data is touched, so a bad file
     changes nothing. The model's stature wins over a stature in the file.
     """
-    model = require_model(scene)
+    model = require_model(scene, synthetic=True)
     animation = build(source, stature=stature_of(model), clamp=clamp)
     apply_animation(scene, animation)
     return animation
@@ -64,5 +81,5 @@ def animate(scene: bpy.types.Scene, source: str | Path, clamp: bool = False) -> 
 
 def apply_animation(scene: bpy.types.Scene, animation: Animation) -> None:
     """Key an animation the core has already built onto the model; frame the camera on it."""
-    key_animation(scene, require_model(scene), animation)
+    key_animation(scene, require_model(scene, synthetic=True), animation)
     build_stage(scene, animation.positions, animation.stature)

@@ -1,30 +1,68 @@
-"""C3D from the armature as Blender plays it, so keys edited in Blender reach the file."""
+"""C3D from the armature as Blender plays it, so keys edited in Blender reach the file.
+
+Two ways to get the pose bones' heads, giving the same positions:
+
+- *From the F-curves* (the fast path): when the pose comes from the model's
+  own action alone (no constraints, drivers, NLA strips, parent or other
+  animated channels), read each F-curve's keys, interpolate them over the
+  frame range with numpy (Blender's own ``evaluate`` for a curve with
+  non-linear keys), turn the bone rotations back into articulations and
+  evaluate the tree with the core.
+- *With* ``frame_set`` (the general path): let Blender evaluate every frame,
+  whatever drives the bones.
+"""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import bpy
 import numpy as np
 
+from ..core import quaternion as quat
 from ..core.errors import ArmsAnimationError
-from ..core.skeleton import NODES
+from ..core.model import positions
+from ..core.skeleton import NODES, PARENT_INDEX
+from . import compat
+from .armature import rest_heads, rest_rotations
 from .keying import scene_fps
 
+_CHANNEL = re.compile(r'pose\.bones\["([^"]+)"\]\.(rotation_quaternion|location)')
+_LINEAR = bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items["LINEAR"].value
 
-def sample_positions(scene: bpy.types.Scene, obj: bpy.types.Object) -> np.ndarray:
-    """(F, 15, 3) world positions of the pose bones' heads over the scene's frame range."""
-    frames = range(scene.frame_start, scene.frame_end + 1)
+
+def sample_positions(scene: bpy.types.Scene, obj: bpy.types.Object,
+                     frames: np.ndarray | None = None) -> np.ndarray:
+    """(F, 15, 3) world positions of the pose bones' heads over the scene's frame range
+    (or at ``frames``)."""
+    _check_bones(obj)
+    if frames is None:
+        frames = np.arange(scene.frame_start, scene.frame_end + 1)
+    frames = np.asarray(frames, dtype=float)
+    curves = _own_curves(obj)
+    if curves is not None:
+        return positions_from_fcurves(obj, curves, frames)
+    return positions_by_frame_set(scene, obj, frames)
+
+
+def _check_bones(obj: bpy.types.Object) -> None:
+    missing = [name for name in NODES if obj.pose.bones.find(name) == -1]
+    if missing:
+        raise ArmsAnimationError(f"the model has no bone {missing[0]!r}: create the model again")
+
+
+def positions_by_frame_set(scene: bpy.types.Scene, obj: bpy.types.Object,
+                           frames: np.ndarray) -> np.ndarray:
+    """The general path: Blender evaluates each frame (constraints, drivers, NLA and all)."""
+    _check_bones(obj)
     order = [obj.pose.bones.find(name) for name in NODES]
-    if -1 in order:
-        missing = NODES[order.index(-1)]
-        raise ArmsAnimationError(f"the model has no bone {missing!r}: create the model again")
     heads = np.empty(len(obj.pose.bones) * 3, dtype=np.float32)
     out = np.empty((len(frames), len(NODES), 3))
     current = scene.frame_current
     try:
         for k, frame in enumerate(frames):
-            scene.frame_set(frame)
+            scene.frame_set(int(frame))
             world = np.array(obj.matrix_world)
             obj.pose.bones.foreach_get("head", heads)
             local = heads.reshape(-1, 3)[order].astype(float)
@@ -34,10 +72,83 @@ def sample_positions(scene: bpy.types.Scene, obj: bpy.types.Object) -> np.ndarra
     return out
 
 
+def positions_from_fcurves(obj: bpy.types.Object, curves: dict[tuple[str, str, int], object],
+                           frames: np.ndarray) -> np.ndarray:
+    """The fast path: the F-curves sampled with numpy, the tree evaluated by the core."""
+    rotation = np.empty((len(frames), len(NODES), 4))
+    for i, name in enumerate(NODES):
+        pbone = obj.pose.bones[name]
+        for channel in range(4):
+            curve = curves.get((name, "rotation_quaternion", channel))
+            rotation[:, i, channel] = (pbone.rotation_quaternion[channel] if curve is None
+                                       else sample(curve, frames))
+    rest = rest_rotations(obj)
+    bone = quat.normalize(rotation)  # Blender normalises a pose quaternion before use
+    articulations = quat.multiply(rest, quat.multiply(bone, quat.conjugate(rest)))
+    heads = rest_heads(obj)
+    offsets = heads - heads[np.maximum(PARENT_INDEX, 0)]  # the root's: zero
+    location = np.empty((len(frames), 3))
+    root = obj.pose.bones[NODES[0]]
+    for channel in range(3):
+        curve = curves.get((NODES[0], "location", channel))
+        location[:, channel] = root.location[channel] if curve is None else sample(curve, frames)
+    matrix = np.array(obj.data.bones[NODES[0]].matrix_local)[:3, :3]
+    local = positions(articulations, offsets) + (heads[0] + location @ matrix.T)[:, None, :]
+    world = np.array(obj.matrix_world)
+    return local @ world[:3, :3].T + world[:3, 3]
+
+
+def sample(curve: bpy.types.FCurve, frames: np.ndarray) -> np.ndarray:
+    """The curve's values at ``frames``: numpy for linear keys, Blender's ``evaluate`` else."""
+    points = curve.keyframe_points
+    count = len(points)
+    codes = np.empty(count, dtype=np.int32)
+    points.foreach_get("interpolation", codes)
+    co = np.empty(2 * count, dtype=np.float32)
+    points.foreach_get("co", co)
+    keys, values = co[0::2].astype(float), co[1::2].astype(float)
+    if (count == 0 or (codes != _LINEAR).any() or len(curve.modifiers)
+            or curve.extrapolation != "CONSTANT" or (np.diff(keys) <= 0).any()):
+        return np.array([curve.evaluate(frame) for frame in frames])
+    return np.interp(frames, keys, values)
+
+
+def _own_curves(obj: bpy.types.Object) -> dict | None:
+    """The bone F-curves by (bone, property, index), or None where anything besides them and
+    the pose bones' own rotation and root location moves the bones."""
+    data = obj.animation_data
+    if data is None or data.action is None or data.drivers or len(data.nla_tracks):
+        return None
+    if data.action_influence != 1.0 or data.action_blend_type != "REPLACE":
+        return None
+    if (obj.parent is not None or obj.constraints or obj.data.animation_data is not None
+            or obj.data.pose_position != "POSE"):
+        return None
+    for pbone in obj.pose.bones:
+        if pbone.constraints or pbone.rotation_mode != "QUATERNION" or tuple(pbone.scale) != (
+                1.0, 1.0, 1.0):
+            return None
+        if pbone.name != NODES[0] and any(pbone.location):
+            return None
+    for bone in obj.data.bones:
+        if not (bone.use_inherit_rotation and bone.inherit_scale == "FULL"
+                and bone.use_local_location):
+            return None
+    curves = {}
+    for curve in compat.fcurves(obj):
+        match = _CHANNEL.fullmatch(curve.data_path)
+        if match is None or curve.mute or (match[2] == "location" and match[1] != NODES[0]):
+            return None
+        if match[1] not in NODES:
+            continue  # a bone outside the tree moves nothing of it
+        curves[(match[1], match[2], curve.array_index)] = curve
+    return curves
+
+
 def export_c3d(scene: bpy.types.Scene, obj: bpy.types.Object, path: str | Path) -> int:
     """Write the armature's animation to ``path``; returns the number of frames."""
     from ..core.c3d import write_c3d
 
-    positions = sample_positions(scene, obj)
-    write_c3d(str(path), positions, scene_fps(scene))
-    return positions.shape[0]
+    positions_ = sample_positions(scene, obj)
+    write_c3d(str(path), positions_, scene_fps(scene))
+    return positions_.shape[0]

@@ -12,7 +12,7 @@ import bpy
 import numpy as np
 
 from ..core.skeleton import INDEX, NODES, PARENTS
-from .armature import neutral_positions
+from .armature import rest_heads
 
 FIGURE_NAME = "Arms Animation Figure"
 FIGURE_KEY = "arms_animation_figure"
@@ -54,9 +54,8 @@ def stick(start: np.ndarray, end: np.ndarray, radius: float, segments: int = 10)
     return verts, faces
 
 
-def _pieces(stature: float):
-    """(bone, vertices, faces) of every sphere and stick of the neutral figure."""
-    heads = neutral_positions(stature)
+def _pieces(heads: np.ndarray, stature: float):
+    """(bone, vertices, faces) of every sphere and stick of the neutral figure at ``heads``."""
     for name in NODES:
         radius = HEAD if name == "head" else JOINT
         yield (name, *sphere(heads[INDEX[name]], radius * stature))
@@ -69,7 +68,7 @@ def build_figure(armature: bpy.types.Object, stature: float) -> bpy.types.Object
     """The figure mesh object, parented to and deformed by ``armature``."""
     verts, faces, groups = [], [], {name: [] for name in NODES}
     count = 0
-    for bone, piece_verts, piece_faces in _pieces(stature):
+    for bone, piece_verts, piece_faces in _pieces(rest_heads(armature), stature):
         verts.append(piece_verts)
         faces += [tuple(count + i for i in face) for face in piece_faces]
         groups[bone] += range(count, count + len(piece_verts))

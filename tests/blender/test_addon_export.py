@@ -57,3 +57,70 @@ def test_an_edited_key_shows_up_there_and_nowhere_else(model, tmp_path):
         expected[frame - 1, NODES.index(name)] = True
     assert np.array_equal(moved, expected)
     assert np.abs(after - before).max() > 10.0  # millimetres: a visible change
+
+
+def _export(tmp_path, name: str) -> np.ndarray:
+    path = tmp_path / f"{name}.c3d"
+    assert bpy.ops.arms_animation.export_c3d(filepath=str(path)) == {"FINISHED"}
+    return read_points(path)[0]
+
+
+def test_a_rig_blender_must_evaluate_gives_the_same_file(model, tmp_path):
+    """A muted constraint changes no pose but sends the export through ``frame_set``."""
+    bpy.ops.arms_animation.animate(motion="LIFTING")
+    direct = _export(tmp_path, "direct")
+    constraint = model.pose.bones["right_wrist"].constraints.new("LIMIT_ROTATION")
+    constraint.mute = True
+    evaluated = _export(tmp_path, "evaluated")
+    assert np.abs(direct - evaluated).max() < 1e-3  # millimetres: 1e-6 m
+
+
+def test_a_constraint_reaches_the_file(model, tmp_path):
+    """The left elbow held straight: the left wrist stays an arm's length from the shoulder."""
+    bpy.ops.arms_animation.animate(motion="BENDING")
+    free = _export(tmp_path, "free")
+    shoulder, wrist = NODES.index("left_shoulder"), NODES.index("left_wrist")
+    reach = np.linalg.norm(free[:, wrist] - free[:, shoulder], axis=1)
+    constraint = model.pose.bones["left_elbow"].constraints.new("LIMIT_ROTATION")
+    constraint.use_limit_x = constraint.use_limit_y = constraint.use_limit_z = True
+    constraint.owner_space = "LOCAL"
+    held = _export(tmp_path, "held")
+    arm = np.linalg.norm(held[:, wrist] - held[:, shoulder], axis=1)
+    straight = np.linalg.norm(free[0, wrist] - free[0, shoulder])
+    assert reach.min() < straight - 100  # the free elbow bends (millimetres)
+    assert np.abs(arm - straight).max() < 0.01
+
+
+def _heads_by_frame_set(scene, model) -> np.ndarray:
+    """Millimetres, as Blender shows them frame by frame."""
+    out = []
+    for frame in range(scene.frame_start, scene.frame_end + 1):
+        scene.frame_set(frame)
+        out.append([np.array(model.matrix_world @ model.pose.bones[name].head)
+                    for name in NODES])
+    return 1000 * np.array(out)
+
+
+def test_a_bezier_key_made_in_blender_reaches_the_file(model, tmp_path):
+    """Keys 51-69 of the right elbow deleted, key 50 made Bezier: Blender's curve, not a line."""
+    bpy.ops.arms_animation.animate(motion="BENDING")
+    scene = bpy.context.scene
+    curves = [c for c in compat.fcurves(model)
+              if c.data_path == 'pose.bones["right_elbow"].rotation_quaternion']
+
+    def edit(interpolation: str) -> None:
+        for curve in curves:
+            points = curve.keyframe_points
+            while len(points) > 106 and points[50].co[0] < 70:
+                points.remove(points[50])
+            points[49].interpolation = interpolation
+            curve.update()
+
+    edit("BEZIER")
+    ours = _export(tmp_path, "ours")
+    expected = _heads_by_frame_set(scene, model)
+    edit("LINEAR")
+    linear = _heads_by_frame_set(scene, model)
+    wrist = NODES.index("right_wrist")
+    assert np.abs(expected[50:69, wrist] - linear[50:69, wrist]).max() > 1.0  # millimetres
+    assert np.abs(ours - expected).max() < 1e-2
