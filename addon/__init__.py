@@ -1,7 +1,8 @@
 """The Blender side: armature, figure, keys, C3D export, operators and the sidebar panel.
 
-``register``/``unregister`` add and remove every class, the File > Export
-entry and ``Scene.arms_animation``; disable then enable leaves nothing behind.
+``register``/``unregister`` add and remove every class, the File > Import and
+File > Export entries and ``Scene.arms_animation``; disable then enable leaves
+nothing behind.
 """
 
 from __future__ import annotations
@@ -19,9 +20,11 @@ def register() -> None:
     bpy.types.Scene.arms_animation = bpy.props.PointerProperty(
         type=properties.ArmsAnimationSettings)
     bpy.types.TOPBAR_MT_file_export.append(operators.menu_export)
+    bpy.types.TOPBAR_MT_file_import.append(operators.menu_import)
 
 
 def unregister() -> None:
+    bpy.types.TOPBAR_MT_file_import.remove(operators.menu_import)
     bpy.types.TOPBAR_MT_file_export.remove(operators.menu_export)
     if hasattr(bpy.types.Scene, "arms_animation"):
         del bpy.types.Scene.arms_animation

@@ -1,8 +1,15 @@
 """Thin operators: collect options, call one plain function, report errors as messages."""
 
 import bpy
-from bpy.props import BoolProperty, StringProperty
-from bpy_extras.io_utils import ExportHelper
+from bpy.props import (
+    BoolProperty,
+    EnumProperty,
+    FloatProperty,
+    FloatVectorProperty,
+    IntProperty,
+    StringProperty,
+)
+from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from .properties import clamp_property, filepath_property, motion_property, stature_property
 
@@ -143,6 +150,107 @@ class ARMS_ANIMATION_OT_render(_Guarded, bpy.types.Operator):
         return {"FINISHED"}
 
 
+MARKER_SETS = (
+    ("AUTO", "Automatic", "Recognise the marker set from the labels"),
+    ("JOINT_CENTRES", "Joint centres", "Our own 15 labels (a file arms-animation wrote)"),
+    ("PIG_OUTPUTS", "Plug-in Gait outputs", "The joint centres Vicon Nexus wrote in the file"),
+    ("PLUG_IN_GAIT", "Plug-in Gait markers", "Plug-in Gait markers and PROCESSING measurements"),
+    ("MIDPOINTS", "Medial and lateral", "Midpoints of medial and lateral landmarks"),
+    ("LATERAL", "Single lateral", "Single lateral markers (approximate centres)"),
+    ("FILE", "Mapping file", "Your own mapping file (TOML)"),
+)
+
+
+class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHelper):
+    """Fit a C3D recording with the 15-joint model and key it onto a new armature"""
+
+    bl_idname = "arms_animation.import_recording"
+    bl_label = "Import Recording"
+
+    filename_ext = ".c3d"
+    filter_glob: StringProperty(default="*.c3d;*.C3D", options={"HIDDEN"})
+    markers: EnumProperty(name="Marker Set", items=MARKER_SETS, default="AUTO")
+    mapping: StringProperty(name="Mapping File", subtype="FILE_PATH", default="",
+                            description="With Marker Set = Mapping file: the TOML mapping")
+    refine: BoolProperty(name="Refine", default=False,
+                         description="Refine each frame by least squares (slower, closer)")
+    fill_gaps: IntProperty(name="Fill Gaps", default=0, min=0,
+                           description="Interpolate gaps up to this many frames (0: none)")
+    lowpass: FloatProperty(name="Low-pass (Hz)", default=0.0, min=0.0,
+                           description="Zero-lag Butterworth cut-off in Hz (0: no filter)")
+    show_markers: BoolProperty(name="Show Markers", default=False,
+                               description="Also bring the recorded markers in as empties")
+    z_up: BoolProperty(name="Y-up Lab to Z-up", default=False,
+                       description="Turn a lab whose vertical is +Y (POINT:Y_SCREEN) Z-up: "
+                                   "+90 degrees about X on the model's object")
+
+    @classmethod
+    def poll(cls, context) -> bool:
+        return _in_mode(context, ("OBJECT",))
+
+    def run(self, context):
+        from .recording import import_recording
+
+        if self.markers == "FILE":
+            if not self.mapping:
+                self.report({"ERROR"}, "choose a mapping file first")
+                return {"CANCELLED"}
+            markers = bpy.path.abspath(self.mapping)
+        else:
+            markers = self.markers.lower().replace("_", "-")
+        path = bpy.path.abspath(self.filepath)
+        _, result = import_recording(
+            context.scene, path, markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
+            lowpass=self.lowpass, show_markers=self.show_markers, z_up=self.z_up)
+        for warning in result.animation.warnings:
+            self.report({"WARNING"}, warning)
+        rmse = result.report.get("rmse_mm")
+        error = f", RMSE {rmse:.1f} mm" if isinstance(rmse, (int, float)) else ""
+        self.report({"INFO"}, f"{path}: {result.animation.frames} frames at "
+                              f"{result.animation.fps:g} fps{error}")
+        return {"FINISHED"}
+
+
+class ARMS_ANIMATION_OT_side_by_side(_Guarded, bpy.types.Operator):
+    """Stand the synthetic model beside the active recording, apart by an offset"""
+
+    bl_idname = "arms_animation.side_by_side"
+    bl_label = "Side by Side"
+
+    offset: FloatVectorProperty(name="Offset", size=3, default=(1.0, 0.0, 0.0),
+                                subtype="TRANSLATION", unit="LENGTH",
+                                description="Where the synthetic model's root stands relative "
+                                            "to the recording's root in its first frame")
+
+    def run(self, context):
+        from .armature import RECORDING_KEY, find_model, find_synthetic
+
+        synthetic = find_synthetic(context.scene)
+        recording = find_model(context.scene)
+        if recording is None or RECORDING_KEY not in recording:
+            recording = next((m for m in _models(context) if RECORDING_KEY in m), None)
+        if synthetic is None or recording is None:
+            self.report({"ERROR"}, "side by side needs a created model and an imported "
+                                   "recording in the scene")
+            return {"CANCELLED"}
+        from .recording import place_beside
+
+        place_beside(synthetic, recording, self.offset)
+        self.report({"INFO"}, f"{synthetic.name} beside {recording.name}")
+        return {"FINISHED"}
+
+
+def _models(context):
+    from .armature import find_models
+
+    return find_models(context.scene)
+
+
+def menu_import(self, context) -> None:
+    self.layout.operator(ARMS_ANIMATION_OT_import_recording.bl_idname,
+                         text="Arms Animation recording (.c3d)")
+
+
 def menu_export(self, context) -> None:
     self.layout.operator(ARMS_ANIMATION_OT_export_c3d.bl_idname, text="Arms Animation (.c3d)")
 
@@ -152,4 +260,6 @@ CLASSES = (
     ARMS_ANIMATION_OT_animate,
     ARMS_ANIMATION_OT_export_c3d,
     ARMS_ANIMATION_OT_render,
+    ARMS_ANIMATION_OT_import_recording,
+    ARMS_ANIMATION_OT_side_by_side,
 )

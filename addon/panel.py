@@ -43,3 +43,37 @@ class VIEW3D_PT_arms_animation(bpy.types.Panel):
         row.operator("arms_animation.render", text="Render Frame", icon="RENDER_STILL")
         row.operator("arms_animation.render", text="Render Animation",
                      icon="RENDER_ANIMATION").animation = True
+
+        draw_recording(layout, context, model)
+
+
+def draw_recording(layout, context, model) -> None:
+    """Import, side by side, and the fit's error per joint for the model the user means."""
+    from .armature import RECORDING_KEY, find_models
+    from .recording import report_of
+
+    box = layout.box()
+    box.operator("arms_animation.import_recording", icon="IMPORT")
+    models = find_models(context.scene)
+    row = box.row()
+    row.enabled = (any(RECORDING_KEY in m for m in models)
+                   and any(RECORDING_KEY not in m for m in models))
+    row.operator("arms_animation.side_by_side", icon="MOD_ARRAY")
+    report = report_of(model) if model is not None else None
+    if report is None:
+        return
+    name = str(model.get(RECORDING_KEY, "")).replace("\\", "/").rsplit("/", 1)[-1]
+    box.label(text=f"Fit of {name}", icon="CHECKMARK")
+    if isinstance(report.get("markers"), str):
+        box.label(text=f"Marker set: {report['markers']}")
+    if "fitted_frames" in report and "frames" in report:
+        box.label(text=f"Frames fitted: {report['fitted_frames']} of {report['frames']}")
+    if isinstance(report.get("rmse_mm"), (int, float)):
+        box.label(text=f"RMSE: {report['rmse_mm']:.1f} mm")
+    column = box.column(align=True)
+    for joint, error in (report.get("joints") or {}).items():
+        rmse, worst = error.get("rmse_mm"), error.get("max_mm")
+        if isinstance(rmse, (int, float)) and isinstance(worst, (int, float)):
+            column.label(text=f"{joint}: {rmse:.1f} mm RMSE, {worst:.1f} max")
+        else:
+            column.label(text=f"{joint}: not fitted")

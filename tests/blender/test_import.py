@@ -1,0 +1,228 @@
+"""A recording on an armature: import, markers, several models side by side (issue 8)."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+bpy = pytest.importorskip("bpy", reason="bpy is not installed")
+
+from arms_animation.addon.armature import find_models, rest_heads  # noqa: E402
+from arms_animation.addon.export import sample_positions  # noqa: E402
+from arms_animation.addon.recording import (  # noqa: E402
+    add_markers,
+    add_recording_model,
+    report_of,
+)
+from arms_animation.core.anthropometry import offsets  # noqa: E402
+from arms_animation.core.model import positions  # noqa: E402
+from arms_animation.core.pipeline import build  # noqa: E402
+from arms_animation.core.skeleton import NODES  # noqa: E402
+
+SAMPLES = Path(__file__).resolve().parents[2].parent / "shared" / "samples"
+PIG = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
+HAVE_FIT = importlib.util.find_spec("arms_animation.core.fit") is not None
+needs_fit = pytest.mark.skipif(not HAVE_FIT, reason="core.fit has not landed")
+needs_pig = pytest.mark.skipif(not PIG.exists(), reason=f"sample {PIG.name} is absent")
+
+
+def walking(first_frame: int = 10):
+    """A fitted recording's shape without a file: lifting on a subject's own offsets, walked
+    along X at 100 Hz from frame ``first_frame``, the left elbow left out in frames 30-39."""
+    base = build("lifting")
+    frames = base.frames
+    root = np.column_stack((np.linspace(0.5, 3.5, frames), np.full(frames, 0.2),
+                            0.95 + 0.02 * np.sin(np.arange(frames) / 5)))
+    articulations = base.articulations.copy()
+    articulations[30:40, NODES.index("left_elbow")] = np.nan
+    subject = offsets(1.62) * np.linspace(0.95, 1.05, 15)[:, None]
+    fitted = positions(articulations, subject) + root[:, None, :]
+    return dataclasses.replace(base, name="walking", fps=100.0, stature=1.62,
+                               articulations=articulations, positions=fitted, offsets=subject,
+                               root=root, first_frame=first_frame)
+
+
+def test_a_fitted_animation_stands_in_the_lab(scene):
+    animation = walking()
+    model = add_recording_model(scene, animation, {"rmse_mm": 4.2}, "walking", "walking.c3d")
+    assert np.allclose(np.array(model.matrix_world), np.eye(4))
+    assert scene.render.fps / scene.render.fps_base == pytest.approx(100.0)
+    assert (scene.frame_start, scene.frame_end) == (10, 134)
+    assert np.allclose(rest_heads(model), positions(np.tile([1.0, 0, 0, 0], (1, 15, 1)),
+                                                    animation.offsets)[0], atol=1e-6)
+    heads = sample_positions(scene, model)
+    valid = np.isfinite(animation.positions)
+    assert np.abs(heads - animation.positions)[valid].max() < 1e-4  # metres, the lab's
+    scene.frame_set(12)  # as Blender shows it, too
+    shown = np.array([model.matrix_world @ model.pose.bones[n].head for n in NODES])
+    assert np.abs(shown - animation.positions[2]).max() < 1e-4
+    assert report_of(model) == {"rmse_mm": 4.2}
+
+
+def test_a_joint_left_out_holds_its_last_pose(scene):
+    animation = walking()
+    model = add_recording_model(scene, animation, {}, "walking", "walking.c3d")
+    elbow = model.pose.bones["left_elbow"]
+    scene.frame_set(10 + 29)
+    before = tuple(elbow.rotation_quaternion)
+    for frame in range(10 + 30, 10 + 40):
+        scene.frame_set(frame)
+        assert tuple(elbow.rotation_quaternion) == pytest.approx(before, abs=1e-6)
+
+
+def test_markers_come_in_as_keyed_empties_hidden_where_invalid(scene):
+    model = add_recording_model(scene, walking(), {}, "walking", "walking.c3d")
+    rng = np.random.default_rng(1)
+    points = rng.uniform(-1, 1, (125, 4, 3))
+    points[5:9, 1] = np.nan
+    points[:, 2] = 20.0  # an angle, in degrees: not a marker
+    collection = add_markers(model, ("LASI", "RASI", "LHipAngles", "C7"),
+                             ("marker", "marker", "angle", "marker"), points, first_frame=10)
+    assert sorted(o.name for o in collection.objects) == ["C7", "LASI", "RASI"]
+    rasi = collection.objects["RASI"]
+    for index, frame in ((0, 10), (4, 14), (9, 19), (124, 134)):
+        scene.frame_set(frame)
+        assert not rasi.hide_viewport and not rasi.hide_render
+        assert np.allclose(rasi.matrix_world.translation, points[index, 1], atol=1e-6)
+    for frame in range(15, 19):
+        scene.frame_set(frame)
+        assert rasi.hide_viewport and rasi.hide_render
+
+
+def test_a_created_model_and_a_recording_stand_side_by_side(scene):
+    recording = add_recording_model(scene, walking(), {}, "walking", "walking.c3d")
+    assert bpy.ops.arms_animation.create_model(stature=1.75) == {"FINISHED"}
+    assert bpy.ops.arms_animation.animate(motion="BENDING") == {"FINISHED"}
+    assert bpy.ops.arms_animation.create_model(stature=1.70) == {"FINISHED"}  # replaces its own
+    models = find_models(scene)
+    assert len(models) == 2 and recording in models
+    synthetic = next(m for m in models if m != recording)
+    collections = [m.users_collection[0] for m in models]
+    assert len(set(c.name for c in collections)) == 2
+    assert all(c != scene.collection for c in collections)
+    assert bpy.ops.arms_animation.animate(motion="BENDING") == {"FINISHED"}
+    assert bpy.ops.arms_animation.side_by_side(offset=(0.0, 1.5, 0.0)) == {"FINISHED"}
+    assert scene.render.fps / scene.render.fps_base == pytest.approx(100.0)
+    assert (scene.frame_start, scene.frame_end) == (1, 134)
+    recorded = sample_positions(scene, recording)
+    assert np.abs(recorded[9:] - walking().positions)[np.isfinite(walking().positions)].max() < 1e-4
+    ours = sample_positions(scene, synthetic)[:125]
+    expected = build("bending", stature=1.70).positions + walking().root[0] + (0.0, 1.5, 0.0)
+    assert np.abs(ours - expected).max() < 1e-4
+
+
+def test_side_by_side_needs_both_models(scene):
+    bpy.ops.arms_animation.create_model(stature=1.75)
+    with pytest.raises(RuntimeError, match="needs a created model and an imported recording"):
+        bpy.ops.arms_animation.side_by_side()
+
+
+@needs_fit
+def test_a_file_that_is_not_c3d_is_one_line_and_changes_nothing(scene, tmp_path):
+    path = tmp_path / "notes.c3d"
+    path.write_text("not a C3D file\n")
+    with pytest.raises(RuntimeError) as error:
+        bpy.ops.arms_animation.import_recording(filepath=str(path))
+    assert str(path) in str(error.value) or "notes.c3d" in str(error.value)
+    assert len(str(error.value).strip().splitlines()) == 1
+    assert find_models(scene) == [] and len(bpy.data.objects) == 0
+
+
+@needs_fit
+@needs_pig
+def test_an_imported_recording_matches_the_fit(scene):
+    from arms_animation.core.c3d import read_c3d
+    from arms_animation.core.fit import fit
+
+    recording = read_c3d(str(PIG))
+    expected = fit(recording)
+    result = bpy.ops.arms_animation.import_recording(filepath=str(PIG), show_markers=True)
+    assert result == {"FINISHED"}
+    (model,) = find_models(scene)
+    assert np.allclose(np.array(model.matrix_world), np.eye(4))
+    assert scene.render.fps / scene.render.fps_base == pytest.approx(recording.rate)
+    first = recording.first_frame
+    assert (scene.frame_start, scene.frame_end) == (first, first + recording.frames - 1)
+    heads = sample_positions(scene, model)
+    fitted = expected.animation.positions
+    valid = np.isfinite(fitted).all(axis=2)
+    assert valid.any(axis=1).all()
+    assert np.abs(heads - fitted)[valid].max() < 1e-4  # 0.1 mm, every frame
+    report = report_of(model)
+    assert report["joints"].keys() == expected.report["joints"].keys()
+    assert report["rmse_mm"] == pytest.approx(expected.report["rmse_mm"])
+    markers = [label for label, kind in zip(recording.labels, recording.types, strict=True)
+               if kind == "marker"]
+    children = [c for c in model.users_collection[0].children]
+    assert len(children) == 1
+    assert sorted(o.name for o in children[0].objects) == sorted(markers)
+    lasi = children[0].objects[markers[0]]
+    sample = recording.points[:, recording.labels.index(markers[0])]
+    frame = int(np.flatnonzero(np.isfinite(sample).all(axis=1))[0])
+    scene.frame_set(first + frame)
+    assert np.allclose(lasi.matrix_world.translation, sample[frame], atol=1e-6)
+
+
+@needs_fit
+def test_a_file_of_our_own_labels_comes_back_as_written(scene, tmp_path):
+    from arms_animation.core.c3d import write_c3d
+
+    animation = build("lifting")
+    path = tmp_path / "lifting.c3d"
+    write_c3d(str(path), animation.positions, animation.fps)
+    assert bpy.ops.arms_animation.import_recording(filepath=str(path)) == {"FINISHED"}
+    (model,) = find_models(scene)
+    assert (scene.frame_start, scene.frame_end) == (1, 125)
+    assert np.abs(sample_positions(scene, model) - animation.positions).max() < 1e-4
+
+
+class _Layout:
+    """Stands in for a UILayout: keeps every label, checks every operator the panel names."""
+
+    def __init__(self, log: list) -> None:
+        self.log = log
+
+    def __getattr__(self, name):
+        return lambda *args, **kwargs: self
+
+    def label(self, text="", **kwargs):
+        self.log.append(text)
+
+    def operator(self, idname, **kwargs):
+        module, name = idname.split(".")
+        assert hasattr(getattr(bpy.ops, module), name), idname
+        self.log.append(idname)
+        return type("Options", (), {})()
+
+
+def test_the_panel_shows_the_error_of_each_joint(scene):
+    from arms_animation.addon.panel import VIEW3D_PT_arms_animation
+
+    report = {"markers": "plug-in-gait", "frames": 125, "fitted_frames": 120, "rmse_mm": 4.87,
+              "joints": {"LKJC": {"rmse_mm": 3.21, "max_mm": 9.5},
+                         "HEAD": {"rmse_mm": None, "max_mm": None}}}
+    add_recording_model(scene, walking(), report, "walking", "/lab/walking.c3d")
+    log: list = []
+    VIEW3D_PT_arms_animation.draw(type("Panel", (), {"layout": _Layout(log)})(), bpy.context)
+    assert {"arms_animation.import_recording", "arms_animation.side_by_side"} <= set(log)
+    assert "Fit of walking.c3d" in log
+    assert "RMSE: 4.9 mm" in log and "Frames fitted: 120 of 125" in log
+    assert "LKJC: 3.2 mm RMSE, 9.5 max" in log and "HEAD: not fitted" in log
+
+
+def test_file_import_offers_the_recording_once(scene):
+    import arms_animation
+    from arms_animation.addon.operators import menu_import
+
+    def import_menu():
+        return bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
+
+    assert import_menu().count(menu_import) == 1
+    arms_animation.unregister()
+    assert menu_import not in import_menu()
+    arms_animation.register()
+    assert import_menu().count(menu_import) == 1
