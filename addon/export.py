@@ -82,9 +82,13 @@ def positions_from_fcurves(obj: bpy.types.Object, curves: dict[tuple[str, str, i
             curve = curves.get((name, "rotation_quaternion", channel))
             rotation[:, i, channel] = (pbone.rotation_quaternion[channel] if curve is None
                                        else sample(curve, frames))
-    rest = rest_rotations(obj)
-    bone = quat.normalize(rotation)  # Blender normalises a pose quaternion before use
-    articulations = quat.multiply(rest, quat.multiply(bone, quat.conjugate(rest)))
+    # q = M q_bone M^-1 (keying's rule undone): the scalar part stays, the vector part turns
+    # by M. Blender normalises a pose quaternion before use, so the core gets unit ones.
+    articulations = np.empty_like(rotation)
+    articulations[..., 0] = rotation[..., 0]
+    turn = quat.to_matrix(rest_rotations(obj))
+    np.einsum("nij,fnj->fni", turn, rotation[..., 1:], out=articulations[..., 1:])
+    articulations /= np.linalg.norm(articulations, axis=-1, keepdims=True)
     heads = rest_heads(obj)
     offsets = heads - heads[np.maximum(PARENT_INDEX, 0)]  # the root's: zero
     location = np.empty((len(frames), 3))
@@ -102,15 +106,30 @@ def sample(curve: bpy.types.FCurve, frames: np.ndarray) -> np.ndarray:
     """The curve's values at ``frames``: numpy for linear keys, Blender's ``evaluate`` else."""
     points = curve.keyframe_points
     count = len(points)
-    codes = np.empty(count, dtype=np.int32)
-    points.foreach_get("interpolation", codes)
+    if count == 0 or len(curve.modifiers) or curve.extrapolation != "CONSTANT":
+        return _evaluate(curve, frames)
     co = np.empty(2 * count, dtype=np.float32)
     points.foreach_get("co", co)
     keys, values = co[0::2].astype(float), co[1::2].astype(float)
-    if (count == 0 or (codes != _LINEAR).any() or len(curve.modifiers)
-            or curve.extrapolation != "CONSTANT" or (np.diff(keys) <= 0).any()):
-        return np.array([curve.evaluate(frame) for frame in frames])
+    if (np.diff(keys) <= 0).any():
+        return _evaluate(curve, frames)
+    if count == len(frames) and np.array_equal(keys, frames):  # one key per frame: ours
+        return values
+    at = np.searchsorted(keys, frames).clip(0, count - 1)
+    if (keys[at] == frames).all():  # every frame a key: any interpolation passes through it
+        return values[at]
+    codes = np.empty(count, dtype=np.int32)
+    points.foreach_get("interpolation", codes)
+    inside = (frames > keys[0]) & (frames < keys[-1])
+    segment = np.searchsorted(keys, frames[inside], side="right") - 1
+    if (codes[segment] != _LINEAR).any():
+        return _evaluate(curve, frames)
     return np.interp(frames, keys, values)
+
+
+def _evaluate(curve: bpy.types.FCurve, frames: np.ndarray) -> np.ndarray:
+    """Blender's own reading of a curve numpy cannot interpolate (Bezier keys, modifiers)."""
+    return np.array([curve.evaluate(frame) for frame in frames])
 
 
 def _own_curves(obj: bpy.types.Object) -> dict | None:

@@ -9,16 +9,19 @@ from __future__ import annotations
 import os
 import platform
 import tempfile
+from pathlib import Path
 
 import bpy
 import numpy as np
 from timing import best, verdict
 
 import arms_animation
-from arms_animation.addon import build, keying, render
-from arms_animation.addon.export import export_c3d
+from arms_animation.addon import build, keying, recording, render
+from arms_animation.addon.export import export_c3d, positions_by_frame_set
 from arms_animation.core import pipeline
 from arms_animation.core.skeleton import NODES
+
+SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 
 
 def keyframe_insert_loop(model: bpy.types.Object, rotations: np.ndarray) -> None:
@@ -61,12 +64,78 @@ def main() -> None:
         print(f"export of the 125-frame animation from Blender: {seconds:.3f} s "
               f"(target <= 0.3 s: {verdict(seconds <= 0.3)})")
 
+        export_speed(scene, model, folder)
+        import_speed(folder)
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        scene = bpy.context.scene
+        model = build.create_model(scene, 1.75)
+        build.animate(scene, "bending")
         render.configure(scene, "WORKBENCH", (640, 480))
         first = best(lambda: render.render_still(scene, 1, os.path.join(folder, "f1.png")), 1)
         frame = best(lambda: render.render_still(scene, 67, os.path.join(folder, "f67.png")))
         print(f"Workbench render, 640x480: first frame {first:.2f} s, then {frame:.2f} s per "
               f"frame (target <= 2 s: {verdict(frame <= 2)})")
     arms_animation.unregister()
+
+
+def export_speed(scene: bpy.types.Scene, model: bpy.types.Object, folder: str) -> None:
+    """10,000 frames: the F-curve path against Blender's ``frame_set`` path, same file."""
+    build.apply_animation(scene, pipeline.build("lifting", frames=10_000))
+    path = os.path.join(folder, "long.c3d")
+    fast = best(lambda: export_c3d(scene, model, path))
+    frames = np.arange(scene.frame_start, scene.frame_end + 1)
+    slow = best(lambda: positions_by_frame_set(scene, model, frames), 1)
+    print(f"export of 10,000 frames from Blender: {fast:.3f} s (target <= 0.3 s: "
+          f"{verdict(fast <= 0.3)}); frame_set sampling alone: {slow:.2f} s "
+          f"({slow / fast:.0f}x slower)")
+
+
+def import_speed(folder: str) -> None:
+    """Markers as empties (193 points, 315 frames, from an array); recordings, once fit exists."""
+    rng = np.random.default_rng(0)
+    points = rng.uniform(-1.0, 1.0, (315, 193, 3))
+    points[100:120, ::7] = np.nan
+    labels = tuple(f"M{i:03d}" for i in range(193))
+
+    def markers() -> None:
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        scene = bpy.context.scene
+        animation = pipeline.build("lifting")
+        model = recording.add_recording_model(scene, animation, {}, "markers", "markers.c3d")
+        recording.add_markers(model, labels, ("marker",) * 193, points)
+
+    seconds = best(markers, 3)
+    print(f"193 markers x 315 frames as keyed empties (with a model): {seconds:.2f} s")
+    try:
+        from arms_animation.core.fit import fit  # noqa: F401
+    except ImportError:
+        print("importing recordings: core.fit is not there yet, not measured")
+        return
+    pig = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
+    if pig.exists():
+        for show in (False, True):
+            seconds = best(lambda s=show: _import(pig, s), 3)
+            target = 2.0 if show else 0.5
+            print(f"import {pig.name} (315 frames, 193 points), markers "
+                  f"{'shown' if show else 'not shown'}: {seconds:.2f} s (target < {target:g} s: "
+                  f"{verdict(seconds < target)})")
+    else:
+        print(f"{pig} is absent: PiG import not measured")
+    from arms_animation.core.c3d import write_c3d
+
+    long = pipeline.build("lifting", frames=60_000)
+    path = os.path.join(folder, "centres.c3d")
+    write_c3d(path, long.positions, long.fps)
+    seconds = best(lambda: _import(path, False), 1)
+    print(f"import of a 60,000-frame recording of joint centres: {seconds:.2f} s "
+          f"(target < 3 s: {verdict(seconds < 3)})")
+
+
+def _import(path, show_markers: bool) -> None:
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    result = bpy.ops.arms_animation.import_recording(filepath=str(path),
+                                                      show_markers=show_markers)
+    assert result == {"FINISHED"}, result
 
 
 if __name__ == "__main__":
