@@ -12,7 +12,7 @@ import bpy
 import numpy as np
 
 from ..core import quaternion as quat
-from ..core.model import positions
+from ..core.model import neutral_positions
 from ..core.skeleton import MAIN_CHILD, NODES, PARENTS
 
 MODEL_NAME = "Arms Animation"
@@ -21,11 +21,6 @@ MOTION_KEY = "arms_animation_motion"  # custom property: the name of the applied
 RECORDING_KEY = "arms_animation_recording"  # custom property: the recording a model was fitted to
 NO_MODEL = "no Arms Animation model in this scene: create the model first"
 LEAF_TAIL = 0.06  # a leaf bone's length, as a fraction of stature
-
-
-def neutral_heads(node_offsets: np.ndarray) -> np.ndarray:
-    """(15, 3) node positions in metres with every articulation identity."""
-    return positions(quat.identity((1, len(NODES))), node_offsets)[0]
 
 
 def rest_heads(obj: bpy.types.Object) -> np.ndarray:
@@ -69,7 +64,7 @@ def build_armature(scene: bpy.types.Scene, node_offsets: np.ndarray, stature: fl
                    name: str = MODEL_NAME) -> bpy.types.Object:
     """A new armature object with rest heads at ``node_offsets``' neutral pose, in a new
     collection of its own (named as the model) under the scene's."""
-    heads = neutral_heads(np.asarray(node_offsets, dtype=float))
+    heads = neutral_positions(np.asarray(node_offsets, dtype=float))
     collection = bpy.data.collections.new(name)
     scene.collection.children.link(collection)
     data = bpy.data.armatures.new(name)

@@ -97,7 +97,7 @@ def positions_from_fcurves(obj: bpy.types.Object, curves: dict[tuple[str, str, i
         curve = curves.get((NODES[0], "location", channel))
         location[:, channel] = root.location[channel] if curve is None else sample(curve, frames)
     matrix = np.array(obj.data.bones[NODES[0]].matrix_local)[:3, :3]
-    local = positions(articulations, offsets) + (heads[0] + location @ matrix.T)[:, None, :]
+    local = positions(articulations, offsets, heads[0] + location @ matrix.T)
     world = np.array(obj.matrix_world)
     return local @ world[:3, :3].T + world[:3, 3]
 

@@ -104,9 +104,8 @@ def _plain(value):
 
 def fitted_positions(animation: Animation) -> np.ndarray:
     """(F, 15, 3) where the keyed bones put their heads (armature space): gaps held."""
-    root = np.zeros((animation.frames, 3)) if animation.root is None else hold(animation.root)
-    return positions(held_articulations(animation.articulations), animation.offsets) + root[
-        :, None, :]
+    root = None if animation.root is None else hold(animation.root)
+    return positions(held_articulations(animation.articulations), animation.offsets, root)
 
 
 def add_markers(model: bpy.types.Object, labels, types, points: np.ndarray,

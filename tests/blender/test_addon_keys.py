@@ -8,15 +8,16 @@ import pytest
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 
 from arms_animation.addon import compat  # noqa: E402
-from arms_animation.addon.armature import STATURE_KEY, find_model, neutral_heads  # noqa: E402
+from arms_animation.addon.armature import STATURE_KEY, find_model  # noqa: E402
 from arms_animation.addon.export import sample_positions  # noqa: E402
 from arms_animation.core.anthropometry import offsets  # noqa: E402
+from arms_animation.core.model import neutral_positions  # noqa: E402
 from arms_animation.core.pipeline import build  # noqa: E402
 from arms_animation.core.skeleton import MAIN_CHILD, NODES, PARENTS  # noqa: E402
 
 
 def test_bones_follow_the_tree_and_the_neutral_pose(model):
-    heads = neutral_heads(offsets(1.75))
+    heads = neutral_positions(offsets(1.75))
     assert model[STATURE_KEY] == pytest.approx(1.75)
     assert [b.name for b in model.data.bones] == list(NODES)
     for i, (name, parent) in enumerate(zip(NODES, PARENTS, strict=True)):

@@ -19,7 +19,7 @@ from arms_animation.addon.recording import (  # noqa: E402
     report_of,
 )
 from arms_animation.core.anthropometry import offsets  # noqa: E402
-from arms_animation.core.model import positions  # noqa: E402
+from arms_animation.core.model import neutral_positions, positions  # noqa: E402
 from arms_animation.core.pipeline import build  # noqa: E402
 from arms_animation.core.skeleton import NODES  # noqa: E402
 
@@ -40,7 +40,7 @@ def walking(first_frame: int = 10):
     articulations = base.articulations.copy()
     articulations[30:40, NODES.index("left_elbow")] = np.nan
     subject = offsets(1.62) * np.linspace(0.95, 1.05, 15)[:, None]
-    fitted = positions(articulations, subject) + root[:, None, :]
+    fitted = positions(articulations, subject, root)
     return dataclasses.replace(base, name="walking", fps=100.0, stature=1.62,
                                articulations=articulations, positions=fitted, offsets=subject,
                                root=root, first_frame=first_frame)
@@ -52,8 +52,7 @@ def test_a_fitted_animation_stands_in_the_lab(scene):
     assert np.allclose(np.array(model.matrix_world), np.eye(4))
     assert scene.render.fps / scene.render.fps_base == pytest.approx(100.0)
     assert (scene.frame_start, scene.frame_end) == (10, 134)
-    assert np.allclose(rest_heads(model), positions(np.tile([1.0, 0, 0, 0], (1, 15, 1)),
-                                                    animation.offsets)[0], atol=1e-6)
+    assert np.allclose(rest_heads(model), neutral_positions(animation.offsets), atol=1e-6)
     heads = sample_positions(scene, model)
     valid = np.isfinite(animation.positions)
     assert np.abs(heads - animation.positions)[valid].max() < 1e-4  # metres, the lab's
