@@ -86,8 +86,7 @@ def positions_from_fcurves(obj: bpy.types.Object, curves: dict[tuple[str, str, i
     # by M. Blender normalises a pose quaternion before use, so the core gets unit ones.
     articulations = np.empty_like(rotation)
     articulations[..., 0] = rotation[..., 0]
-    turn = quat.to_matrix(rest_rotations(obj))
-    np.einsum("nij,fnj->fni", turn, rotation[..., 1:], out=articulations[..., 1:])
+    articulations[..., 1:] = quat.rotate(rest_rotations(obj), rotation[..., 1:])
     articulations /= np.linalg.norm(articulations, axis=-1, keepdims=True)
     heads = rest_heads(obj)
     offsets = heads - heads[np.maximum(PARENT_INDEX, 0)]  # the root's: zero
@@ -106,7 +105,8 @@ def sample(curve: bpy.types.FCurve, frames: np.ndarray) -> np.ndarray:
     """The curve's values at ``frames``: numpy for linear keys, Blender's ``evaluate`` else."""
     points = curve.keyframe_points
     count = len(points)
-    if count == 0 or len(curve.modifiers) or curve.extrapolation != "CONSTANT":
+    if (count == 0 or len(curve.modifiers) or curve.extrapolation != "CONSTANT"
+            or 16 * len(frames) < count):  # a few frames of a long curve: cheaper one by one
         return _evaluate(curve, frames)
     co = np.empty(2 * count, dtype=np.float32)
     points.foreach_get("co", co)

@@ -31,8 +31,13 @@ _LINEAR = bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items["LINE
 
 
 def bone_rotations(articulations: np.ndarray, rest: np.ndarray) -> np.ndarray:
-    """(F, 15, 4) articulations to pose-bone quaternions, each frame's near the last."""
-    local = quat.multiply(quat.conjugate(rest), quat.multiply(articulations, rest))
+    """(F, 15, 4) articulations to pose-bone quaternions, each frame's near the last.
+
+    ``M^-1 q M`` keeps ``q``'s scalar part and turns its vector part by ``M^-1``.
+    """
+    local = np.empty_like(articulations, dtype=float)
+    local[..., 0] = articulations[..., 0]
+    local[..., 1:] = quat.rotate(quat.conjugate(rest), articulations[..., 1:])
     return quat.same_hemisphere(local, axis=0)
 
 
@@ -111,12 +116,19 @@ def root_locations(root: np.ndarray, obj: bpy.types.Object) -> np.ndarray:
 
 
 def write_keys(fcurve: bpy.types.FCurve, frames: np.ndarray, values: np.ndarray) -> None:
-    """All keys of one F-curve at once: ``add(n)``, ``foreach_set``, ``update``."""
+    """All keys of one F-curve at once: ``add(n)``, then ``foreach_set``.
+
+    Handles go on the key itself instead of through ``fcurve.update()`` (which
+    would sort the keys, already in order, and recompute every handle: most
+    of the time on a long motion); LINEAR keys never read them, and Blender
+    recomputes them when a key is edited.
+    """
     points = fcurve.keyframe_points
     points.add(len(frames))
-    points.foreach_set("co", np.column_stack((frames, values)).astype(np.float32).ravel())
+    co = np.column_stack((frames, values)).astype(np.float32).ravel()
+    for attribute in ("co", "handle_left", "handle_right"):
+        points.foreach_set(attribute, co)
     points.foreach_set("interpolation", np.full(len(frames), _LINEAR, dtype=np.int32))
-    fcurve.update()
 
 
 def _the_action(obj: bpy.types.Object) -> bpy.types.Action:
