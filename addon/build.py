@@ -20,7 +20,7 @@ from .armature import (
 )
 from .figure import build_figure, find_figure
 from .keying import key_animation
-from .stage import build_stage
+from .stage import build_stage, place_model, world_positions
 
 
 def create_model(scene: bpy.types.Scene, stature: float) -> bpy.types.Object:
@@ -32,7 +32,9 @@ def create_model(scene: bpy.types.Scene, stature: float) -> bpy.types.Object:
     remove_model(find_synthetic(scene))
     armature = build_armature(scene, offsets(stature), stature)
     build_figure(armature, stature)
-    build_stage(scene, rest_heads(armature)[None], stature)
+    place_model(scene, armature, stature)
+    bpy.context.view_layer.update()  # matrix_world follows the new location
+    build_stage(scene, world_positions(armature, rest_heads(armature)[None]), stature)
     return armature
 
 
@@ -81,5 +83,6 @@ def animate(scene: bpy.types.Scene, source: str | Path, clamp: bool = False) -> 
 
 def apply_animation(scene: bpy.types.Scene, animation: Animation) -> None:
     """Key an animation the core has already built onto the model; frame the camera on it."""
-    key_animation(scene, require_model(scene, synthetic=True), animation)
-    build_stage(scene, animation.positions, animation.stature)
+    model = require_model(scene, synthetic=True)
+    key_animation(scene, model, animation)
+    build_stage(scene, world_positions(model, animation.positions), animation.stature)
