@@ -18,7 +18,7 @@ import numpy as np
 from ..core.anthropometry import ANKLE_HEIGHT
 from ..core.skeleton import INDEX, NODES, PARENT_INDEX, PARENTS, side
 from . import compat
-from .armature import neutral_positions
+from .armature import rest_heads
 
 FIGURE_NAME = "Arms Animation Figure"
 FIGURE_KEY = "arms_animation_figure"
@@ -119,7 +119,8 @@ def _foot(ankle: np.ndarray, stature: float):
 
 
 def _pieces(heads: np.ndarray, stature: float):
-    """(bone, vertices, faces, material index, smooth) of every piece of the figure at ``heads``."""
+    """(bone, vertices, faces, material index, smooth) of every piece of the neutral figure
+    whose joints are at ``heads`` (the armature's rest heads)."""
     for name in NODES:
         radius = HEAD if name == "head" else JOINT
         yield (name, *sphere(heads[INDEX[name]], radius * stature), _colour(name), True)
@@ -144,8 +145,8 @@ def build_figure(armature: bpy.types.Object, stature: float) -> bpy.types.Object
     verts, faces, groups = [], [], {name: [] for name in NODES}
     colours, smooth = [], []
     count = 0
-    pieces = _pieces(neutral_positions(stature), stature)
-    for bone, piece_verts, piece_faces, colour, is_smooth in pieces:
+    for bone, piece_verts, piece_faces, colour, is_smooth in _pieces(rest_heads(armature),
+                                                                      stature):
         verts.append(piece_verts)
         faces += [tuple(count + i for i in face) for face in piece_faces]
         colours += [colour] * len(piece_faces)
