@@ -154,14 +154,16 @@ def rigid_fit(template: np.ndarray, measured: np.ndarray, weights: np.ndarray | 
         cm = np.einsum("fk,fki->fi", w, m) / total
         t, m = t - ct[:, None], m - cm[:, None]
     s = (t * w[..., None]).transpose(0, 2, 1) @ m  # cross-covariance sum_k w t m^T
-    sxx, sxy, sxz = s[:, 0, 0], s[:, 0, 1], s[:, 0, 2]
-    syx, syy, syz = s[:, 1, 0], s[:, 1, 1], s[:, 1, 2]
-    szx, szy, szz = s[:, 2, 0], s[:, 2, 1], s[:, 2, 2]
-    n = np.stack((
-        np.stack((sxx + syy + szz, syz - szy, szx - sxz, sxy - syx), -1),
-        np.stack((syz - szy, sxx - syy - szz, sxy + syx, szx + sxz), -1),
-        np.stack((szx - sxz, sxy + syx, syy - sxx - szz, syz + szy), -1),
-        np.stack((sxy - syx, szx + sxz, syz + szy, szz - sxx - syy), -1)), axis=-2)
+    (sxx, sxy, sxz), (syx, syy, syz), (szx, szy, szz) = np.moveaxis(s, (1, 2), (0, 1))
+    n = np.empty((len(s), 4, 4))
+    n[:, 0, 0], n[:, 1, 1] = sxx + syy + szz, sxx - syy - szz
+    n[:, 2, 2], n[:, 3, 3] = syy - sxx - szz, szz - sxx - syy
+    n[:, 0, 1] = n[:, 1, 0] = syz - szy
+    n[:, 0, 2] = n[:, 2, 0] = szx - sxz
+    n[:, 0, 3] = n[:, 3, 0] = sxy - syx
+    n[:, 1, 2] = n[:, 2, 1] = sxy + syx
+    n[:, 1, 3] = n[:, 3, 1] = szx + sxz
+    n[:, 2, 3] = n[:, 3, 2] = syz + szy
     bound = 0.5 * np.sum(w * (np.sum(t * t, axis=2) + np.sum(m * m, axis=2)), axis=1)
     q = _largest_eigenvector(n, bound)
     q = np.where(q[:, :1] < 0, -q, q)

@@ -76,14 +76,13 @@ def from_centres(centres: np.ndarray) -> Subject:
         for k, node in enumerate(members[1:]):
             if np.isfinite(template[k]).all():
                 table[INDEX[node]] = template[k]
+    rest = offsets()
     for i, parent in enumerate(PARENT_INDEX):
-        if parent < 0:
-            continue
-        distance = np.linalg.norm(centres[:, i] - centres[:, parent], axis=1)
-        distance = distance[np.isfinite(distance)]
-        if distance.size and np.isnan(table[i]).any():  # a limb: rest direction, measured length
-            rest = offsets()[i]
-            table[i] = rest / np.linalg.norm(rest) * np.median(distance)
+        if parent >= 0 and np.isnan(table[i]).any():  # a limb: rest direction, measured length
+            distance = np.linalg.norm(centres[:, i] - centres[:, parent], axis=1)
+            distance = distance[np.isfinite(distance)]
+            if distance.size:
+                table[i] = rest[i] / np.linalg.norm(rest[i]) * np.median(distance)
     warnings = []
     missing = [NODES[i] for i in range(len(NODES)) if np.isnan(table[i]).any()]
     if missing:
@@ -97,13 +96,13 @@ def from_centres(centres: np.ndarray) -> Subject:
 
 def spread(centres: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     """RMS over frames of each segment's measured length about ``lengths`` ``(15,)``."""
-    out = np.full(len(NODES), np.nan)
-    for i, parent in enumerate(PARENT_INDEX):
-        if parent >= 0:
-            distance = np.linalg.norm(centres[:, i] - centres[:, parent], axis=1)
-            distance = distance[np.isfinite(distance)]
-            if distance.size:
-                out[i] = np.sqrt(np.mean((distance - lengths[i]) ** 2))
+    parents = np.maximum(np.array(PARENT_INDEX), 0)
+    distance = np.linalg.norm(centres - centres[:, parents], axis=2)  # (frames, 15)
+    counted = np.isfinite(distance)
+    total = np.where(counted, (distance - lengths) ** 2, 0.0).sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.sqrt(total / counted.sum(axis=0))
+    out[np.array(PARENT_INDEX) < 0] = np.nan
     return out
 
 
