@@ -18,6 +18,7 @@ for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import platform  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
+import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -50,13 +51,30 @@ def rate(frames: int, seconds: float) -> str:
     return f"{seconds:7.3f} s  {frames / seconds:9,.0f} frames/s"
 
 
+def cpu(fn, repeats: int = 3) -> float:
+    """CPU seconds of the fastest run: on a shared machine, time spent waiting for a core
+    is not ours (``best`` gives wall time, printed beside)."""
+    times = []
+    for _ in range(repeats):
+        start = time.process_time()
+        fn()
+        times.append(time.process_time() - start)
+    return min(times)
+
+
 def pipeline(path: Path) -> None:
     frames = read_c3d(path).frames
-    reading = best(lambda: read_c3d(path), 3)
-    centres = best(lambda: joint_centres(read_c3d(path)), 3)
-    closed = best(lambda: fit(read_c3d(path)), 3)
-    refined = best(lambda: fit(read_c3d(path), refine=True), 2)
     print(f"recording: {frames:,} frames, markers {fit(read_c3d(path)).report['markers']}")
+    for clock, timer in (("wall", best), ("CPU", cpu)):
+        print(f"-- {clock} time")
+        steps(path, frames, timer)
+
+
+def steps(path: Path, frames: int, timer) -> None:
+    reading = timer(lambda: read_c3d(path), 3)
+    centres = timer(lambda: joint_centres(read_c3d(path)), 3)
+    closed = timer(lambda: fit(read_c3d(path)), 3)
+    refined = timer(lambda: fit(read_c3d(path), refine=True), 2)
     print(f"read only (baseline)          {rate(frames, reading)}")
     print(f"read + joint centres          {rate(frames, centres)}  ({centres / reading:.1f}x read)")
     print(f"read + centres + closed form  {rate(frames, closed)}  ({closed / reading:.1f}x read)"
