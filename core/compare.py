@@ -135,7 +135,7 @@ def foot_strikes(recording: Recording) -> dict[str, np.ndarray]:
 # --- the comparison ---------------------------------------------------------------------------
 
 def compare(a: Trial, b: Trial, *, frames_as_is: bool = False, cycles: bool = False) -> dict:
-    """The differences as plain data (what ``--json`` writes).
+    """The differences as plain data (what the command line writes as JSON).
 
     ``{"angles": {label: {"rms_deg": [x, y, z]}}, "positions": {LABEL: {"rmse_mm": e}}, ...}``;
     positions only when both files have joint centres in the same space; a

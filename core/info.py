@@ -85,7 +85,7 @@ def read_summary(path: str | os.PathLike, pattern: str | None = None) -> C3DSumm
 
 
 def summary_json(s: C3DSummary) -> dict:
-    """The object ``info --json`` prints (issue 6, point 4)."""
+    """The object the command line prints as JSON (issue 6, point 4)."""
     return {
         "file": s.path, "frames": s.frames, "first_frame": s.first_frame, "rate": s.rate,
         "units": s.units,
