@@ -101,7 +101,8 @@ def components(node: str) -> tuple[str, ...]:
 
 def _relative(node: str, q: np.ndarray) -> np.ndarray:
     """R = q A^-1, mirrored for a left joint so that it reads as a right one."""
-    r = quat.multiply(q, quat.conjugate(anatomy(node).reference))
+    reference = anatomy(node).reference
+    r = q if reference == (1.0, 0.0, 0.0, 0.0) else quat.multiply(q, quat.conjugate(reference))
     return r * _MIRROR if side(node) < 0 else r
 
 
@@ -116,11 +117,26 @@ def _cardan(r: np.ndarray, order: str) -> np.ndarray:
     """Intrinsic Tait-Bryan angles (radians, (..., 3)) with R = Ri(a) Rj(b) Rk(c)."""
     i, j, k = ("XYZ".index(axis) for axis in order)
     s = 1.0 if (j - i) % 3 == 1 else -1.0  # cyclic order, or not
-    m = quat.to_matrix(r)
-    b = np.arcsin(np.clip(s * m[..., i, k], -1.0, 1.0))
-    a = np.arctan2(-s * m[..., j, k], m[..., k, k])
-    c = np.arctan2(-s * m[..., i, j], m[..., i, i])
+    m = _elements(r)
+    b = np.arcsin(np.clip(s * m(i, k), -1.0, 1.0))
+    a = np.arctan2(-s * m(j, k), m(k, k))
+    c = np.arctan2(-s * m(i, j), m(i, i))
     return np.stack((a, b, c), axis=-1)
+
+
+def _elements(r: np.ndarray):
+    """Entry (row, column) of the rotation matrices of ``r``, one at a time: the Cardan angles
+    need five of the nine, and building only those keeps a long motion's angles fast."""
+    w, *v = np.moveaxis(quat.normalize(r), -1, 0)
+
+    def entry(row: int, column: int) -> np.ndarray:
+        if row == column:
+            return 1.0 - 2.0 * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2 - v[row] ** 2)
+        third = 3 - row - column
+        sign = 1.0 if (column - row) % 3 == 1 else -1.0
+        return 2.0 * (v[row] * v[column] - sign * w * v[third])
+
+    return entry
 
 
 def _from_cardan(angles: np.ndarray, order: str) -> np.ndarray:
@@ -204,7 +220,7 @@ def clinical_angles(articulations: ArrayLike, up: str = "+Z") -> dict[str, np.nd
     for label in ANGLE_LABELS:
         node, mirrored = ANGLE_SOURCES[label]
         q = articulations[:, INDEX[node]]
-        if node == "back":
+        if node == "back" and key != "+Z":
             q = quat.multiply(upright, q)
         angles = anatomical(node, q)
         out[label] = angles * np.array([1.0, -1.0, -1.0]) if mirrored else angles
