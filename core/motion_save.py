@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import limits
+from . import motion as motions
 from . import quaternion as quat
 from .anthropometry import check_stature
 from .anthropometry import offsets as stature_offsets
@@ -115,14 +116,26 @@ def to_toml(animation: Animation, tolerance: float = 0.0,
         joints += [f"  {{ frame = {int(t)}, quaternion = [{', '.join(f'{v:.12g}' for v in q)}] }},"
                    for t, q in zip(keys_t[keep], quat.same_hemisphere(keys_q[keep]), strict=True)]
         joints.append("]")
-    if out_of_range:
-        lines.append('limits = "report"  # measured motion: out-of-range frames warn, never refuse')
     if animation.root is not None or _own_offsets(animation, stature):
         lines += ["", "[offsets]  # each node from its parent, metres"]
         lines += [f"{node} = {_vector(animation.offsets[i])}" for i, node in enumerate(NODES)]
     if animation.root is not None:
         lines += _root_lines(times, animation.root, tolerance, root_tolerance, warnings)
-    return "\n".join(lines + joints) + "\n", warnings
+    text = "\n".join(lines + joints) + "\n"
+    if out_of_range or (tolerance > 0 and _refused(text)):  # thinning may cross a limit
+        lines.insert(4, 'limits = "report"  # measured motion: out-of-range frames warn, '
+                        'never refuse')
+        text = "\n".join(lines + joints) + "\n"
+    return text, warnings
+
+
+def _refused(text: str) -> bool:
+    """Whether ``generate`` would refuse these keys for leaving the anatomical range."""
+    try:
+        motions.articulations(motions.parse(text))
+    except ArmsAnimationError:
+        return True
+    return False
 
 
 def save(animation: Animation, path: str | os.PathLike, tolerance: float = 0.0,
