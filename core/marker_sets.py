@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 import tomllib
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,9 +23,13 @@ from .errors import ArmsAnimationError
 from .joint_centres import MARKER_SETS, JointCentres
 from .skeleton import INDEX, LABELS, NODES
 
+if TYPE_CHECKING:
+    from .c3d import Recording
+
 __all__ = ["MARKER_SETS", "JointCentres", "centres_from_markers", "load_mapping"]
 
 _SIDES = (("left", "L", "R"), ("right", "R", "L"))
+_UNIQUE_SUFFIX = re.compile(r"[\s_#.(\-]+\d+\)?$")
 
 # Role -> the labels it goes by, tried in order ("{S}" = L or R). "X[medial]" is a point
 # labelled X whose DESCRIPTIONS entry says "medial" (Motion Analysis's Gait.c3d).
@@ -33,18 +38,18 @@ _ALIAS_TEMPLATES: dict[str, tuple[str, ...]] = {
     "{S}PSI": ("{S}PSI", "{S}_IPS", "{S}PSIS"),
     "SACR": ("SACR", "VSAC", "SACRUM", "LPSI+RPSI"),
     "C7": ("C7", "CV7"),
-    "T10": ("T10",),
+    "T10": ("T10", "TV10", "TV8", "T8"),
     "CLAV": ("CLAV", "IJ", "SNJ"),
     "STRN": ("STRN", "PX", "SXS"),
     "{S}FHD": ("{S}FHD", "{S}_HDF"),
     "{S}BHD": ("{S}BHD", "{S}_HDB"),
-    "{S}KNE": ("{S}KNE", "{S}_FLE"),
-    "{S}KNM": ("{S}KNM", "{S}_FME", "{S}KNE[medial]"),
-    "{S}ANK": ("{S}ANK", "{S}_FAL"),
-    "{S}MED": ("{S}MED", "{S}_TAM", "{S}ANK[medial]"),
+    "{S}KNE": ("{S}KNE", "{S}_FLE", "{S}LFC", "{S}LEK"),
+    "{S}KNM": ("{S}KNM", "{S}_FME", "{S}MFC", "{S}MEK", "{S}MKN", "{S}KNE[medial]"),
+    "{S}ANK": ("{S}ANK", "{S}_FAL", "{S}LMA", "{S}LMAL", "{S}LM"),
+    "{S}MED": ("{S}MED", "{S}_TAM", "{S}MMA", "{S}MMAL", "{S}MM", "{S}ANK[medial]"),
     "{S}SAJ": ("{S}_SAJ",),
-    "{S}ELB": ("{S}ELB", "{S}_HLE"),
-    "{S}ELM": ("{S}_HME", "{S}MELB", "{S}ELB[medial]"),
+    "{S}ELB": ("{S}ELB", "{S}_HLE", "{S}LEE", "{S}LEL"),
+    "{S}ELM": ("{S}_HME", "{S}MELB", "{S}MEE", "{S}MEL", "{S}ELB[medial]"),
     "{S}RSP": ("{S}_RSP",),
     "{S}USP": ("{S}_UHE", "{S}_USP"),
 }
@@ -179,13 +184,17 @@ _LOOKED_FOR = (
 )
 
 
+def _is_medial(description: str) -> bool:
+    """A DESCRIPTIONS entry such as "R.Knee.Medial" or "L knee med"."""
+    return bool({"medial", "med"} & set(re.split(r"[^a-z]+", description.lower())))
+
+
 class _Markers:
     """The recording's markers by label: subject prefixes dropped, case ignored."""
 
-    def __init__(self, recording, warnings: list[str]) -> None:
+    def __init__(self, recording: Recording, warnings: list[str]) -> None:
         self.recording = recording
-        types = getattr(recording, "types", None) or ("marker",) * len(recording.labels)
-        descriptions = tuple(recording.descriptions) + ("",) * len(recording.labels)
+        types, descriptions = recording.types, recording.descriptions
         prefixes: dict[str, int] = {}
         for label in recording.labels:
             if ":" in label:
@@ -196,32 +205,42 @@ class _Markers:
             others = ", ".join(p for p in prefixes if p != chosen)
             warnings.append(f"several subjects' markers in the file: using {chosen}'s"
                             f" (not {others})")
+        self._found: dict[str, tuple[np.ndarray, str] | None] = {}
         self.entries: list[tuple[str, str, str, int]] = []   # (key, label, description, index)
+        self.by_key: dict[str, list[tuple[str, str, str, int]]] = {}
         for i, label in enumerate(recording.labels):
-            if types[i] != "marker":
-                continue
             prefix, _, base = label.rpartition(":")
-            if prefix and prefix != chosen:
+            if types[i] != "marker" or (prefix and prefix != chosen):
                 continue
-            column = recording.points[:, i]
-            if not np.isfinite(column).all(axis=-1).any():
-                continue
-            self.entries.append((base.strip().upper(), label, descriptions[i], i))
+            entry = (base.strip().upper(), label, descriptions[i], i)
+            self.entries.append(entry)
+            # A duplicate the reader made unique (RKNE_2) still answers to RKNE.
+            stripped = _UNIQUE_SUFFIX.sub("", entry[0])
+            for key in {entry[0], stripped}:
+                self.by_key.setdefault(key, []).append(entry)
 
     def _lookup(self, name: str) -> tuple[int, str] | None:
         medial = name.endswith("[medial]")
         base = name.removesuffix("[medial]").strip().upper()
-        matches = [e for e in self.entries
-                   if e[0] == base or re.fullmatch(re.escape(base) + r"[\s_#.(\-]+\d+\)?", e[0])]
-        matches = [e for e in matches if ("medial" in e[2].lower()) == medial]
+        matches = [e for e in self.by_key.get(base, ())
+                   if _is_medial(e[2]) == medial and self._sampled(e[3])]
         if not matches:
             return None
         best = min(matches, key=lambda e: e[0] != base)
         text = f"{best[1]} ({best[2]})" if medial else best[1]
         return best[3], text
 
+    def _sampled(self, index: int) -> bool:
+        """Whether a point holds at least one sample (a label alone does not make a marker)."""
+        return bool(np.isfinite(self.recording.points[:, index, 0]).any())
+
     def find(self, role: str) -> tuple[np.ndarray, str] | None:
         """The points of a role (or of one of its aliases, or a mid-point ``A+B``), and its name."""
+        if role not in self._found:
+            self._found[role] = self._find(role)
+        return self._found[role]
+
+    def _find(self, role: str) -> tuple[np.ndarray, str] | None:
         for name in ALIASES.get(role, (role,)):
             if "+" in name:
                 parts = [self.find(p) for p in name.split("+")]
@@ -231,29 +250,35 @@ class _Markers:
                 continue
             found = self._lookup(name)
             if found:
-                return self.recording.points[:, found[0]].astype(float), found[1]
+                return np.ascontiguousarray(self.recording.points[:, found[0]]), found[1]
         return None
 
     def labels(self) -> list[str]:
-        return [e[1] for e in self.entries]
+        return [e[1] for e in self.entries if self._sampled(e[3])]
 
 
 class _Measurements:
     """PROCESSING subject measurements in metres; 0 counts as not measured (Nexus writes 0)."""
 
-    def __init__(self, recording, markers: _Markers, marker_diameter: float | None,
+    def __init__(self, recording: Recording, markers: _Markers, marker_diameter: float | None,
                  warnings: list[str]) -> None:
         self.recording, self.markers, self.warnings = recording, markers, warnings
         self.diameter = marker_diameter
         self._radius: float | None = None
 
-    def get(self, name: str) -> float | None:
+    def raw(self, name: str) -> float | None:
+        """PROCESSING:name as the file gives it (mm, degrees); None where missing or 0."""
         value = self.recording.parameter("PROCESSING", name)
         try:
             number = float(np.asarray(value, dtype=float).ravel()[0])
         except (TypeError, ValueError, IndexError):
             return None
-        return number / 1000.0 if np.isfinite(number) and number != 0 else None
+        return number if np.isfinite(number) and number != 0 else None
+
+    def get(self, name: str) -> float | None:
+        """A length from PROCESSING (millimetres in the file) in metres; None where missing or 0."""
+        number = self.raw(name)
+        return None if number is None else number / 1000.0
 
     def missing(self, name: str) -> str:
         value = self.recording.parameter("PROCESSING", name)
@@ -315,9 +340,42 @@ class _Evaluator:
         if not lengths:
             return None
         value = sum(lengths) / len(lengths)
-        self.warn(f"{self.m.missing('LLegLength')}: leg length {value * 1000:.0f} mm from"
-                  " ASIS to ankle markers (median over frames)")
+        self.warn(f"no PROCESSING:LLegLength or RLegLength (missing or 0): leg length"
+                  f" {value * 1000:.0f} mm from ASIS to ankle markers (median over frames)")
         return value
+
+    def first_usable(self, node: str, candidates, positions: np.ndarray, rules: dict,
+                     approximate: set, mapping_name: str | None = None):
+        """The first candidate the file allows: ``(set, positions, rule text, approximate)``."""
+        side = node.split("_")[0]
+        for name, rule, inputs, approx in candidates:
+            points, texts = [], []
+            for role in inputs:
+                if role.startswith("@"):
+                    if role[1:] not in rules:
+                        break
+                    points.append(positions[:, INDEX[role[1:]]])
+                    texts.append(_node_label(role[1:]))
+                    approx = approx or role[1:] in approximate
+                    continue
+                hit = self.markers.find(role)
+                if hit is None:
+                    if name == mapping_name:
+                        self.warn(f"{_node_label(node)}: the mapping's marker {role!r}"
+                                  " has no samples in this file")
+                    break
+                points.append(hit[0])
+                texts.append(hit[1])
+            else:
+                reason = self.usable(rule, side)
+                if reason:
+                    self.warn(f"{_node_label(node)} not by the"
+                              f" {_RULE_TEXT[rule].split(' (')[0]}: {reason}")
+                    continue
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    value = self.apply(rule, points, side)
+                return name, value, _describe(name, rule, texts), approx
+        return None
 
     def usable(self, rule: str, side: str) -> str | None:
         """Why a rule cannot be used on this file (a missing measurement), or None."""
@@ -328,7 +386,7 @@ class _Evaluator:
         if width and self.m.get(f"{s}{width}") is None:
             return self.m.missing(f"{s}{width}")
         if rule == "davis_hip" and self.leg_length() is None:
-            return self.m.missing("LLegLength")
+            return "no PROCESSING:LLegLength or RLegLength (missing or 0)"
         return None
 
     def apply(self, rule: str, p: list[np.ndarray], side: str) -> np.ndarray:
@@ -351,6 +409,10 @@ class _Evaluator:
         if rule == "pig_knee":
             return jc.pig_knee(*p, knee_width=self.m.get(f"{s}KneeWidth"), marker_radius=r)
         if rule == "pig_ankle":
+            torsion = self.m.raw(f"{s}TibialTorsion")
+            if torsion:
+                self.warn(f"PROCESSING:{s}TibialTorsion is {torsion:g}: not applied (the"
+                          f" ankle centre is Plug-in Gait's chord without it)")
             return jc.pig_ankle(*p, ankle_width=self.m.get(f"{s}AnkleWidth"), marker_radius=r)
         if rule == "pig_shoulder":
             origin, x, _, _ = jc.pig_thorax(*p[:4], r)
@@ -441,9 +503,12 @@ def load_mapping(path: str | Path) -> tuple[str, dict[str, tuple]]:
     return name, table
 
 
-def centres_from_markers(recording, markers: str = "auto",
+def centres_from_markers(recording: Recording, markers: str = "auto",
                          marker_diameter: float | None = None) -> JointCentres:
     """The body of :func:`joint_centres.joint_centres`: see there."""
+    if marker_diameter is not None and not 0 < marker_diameter < 0.1:
+        raise ArmsAnimationError(f"marker diameter {marker_diameter * 1000:g} mm is not a"
+                                 " marker's (between 0 and 100 mm)", option="marker_diameter")
     warnings: list[str] = []
     found = _Markers(recording, warnings)
     table, set_name = CANDIDATES, None
@@ -464,40 +529,19 @@ def centres_from_markers(recording, markers: str = "auto",
     approximate: set[str] = set()
     chosen_sets: list[str] = []
     for node in _ORDER:
-        side = node.split("_")[0]
         candidates = table[node]
         if markers in MARKER_SETS:
             keep = (markers,) if markers == "joint-centres" else (markers, "midline")
             candidates = tuple(c for c in candidates if c[0] in keep)
-        for name, rule, inputs, approx in candidates:
-            points, texts = [], []
-            for role in inputs:
-                if role.startswith("@"):
-                    if role[1:] not in rules:
-                        break
-                    points.append(positions[:, INDEX[role[1:]]])
-                    texts.append(_node_label(role[1:]))
-                    approx = approx or role[1:] in approximate
-                else:
-                    hit = found.find(role)
-                    if hit is None:
-                        break
-                    points.append(hit[0])
-                    texts.append(hit[1])
-            else:
-                reason = evaluator.usable(rule, side)
-                if reason:
-                    evaluator.warn(f"{_node_label(node)}: {reason}, so not by {name}'s {rule}")
-                    continue
-                with np.errstate(invalid="ignore", divide="ignore"):
-                    value = evaluator.apply(rule, points, side)
-                positions[:, INDEX[node]] = value
-                rules[node] = _describe(name, rule, texts)
-                if approx:
-                    approximate.add(node)
-                    rules[node] += " (approximate)"
-                chosen_sets.append(name)
-                break
+        made = evaluator.first_usable(node, candidates, positions, rules, approximate,
+                                      mapping_name=set_name)
+        if made:
+            name, value, text, approx = made
+            positions[:, INDEX[node]] = value
+            rules[node] = text + (" (approximate)" if approx else "")
+            if approx:
+                approximate.add(node)
+            chosen_sets.append(name)
     if not rules:
         labels = found.labels()
         shown = " ".join(labels[:12]) + (f" ... ({len(labels)} in all)" if len(labels) > 12
@@ -514,6 +558,7 @@ def centres_from_markers(recording, markers: str = "auto",
                         " file's markers: left missing (NaN)")
     limb_sets = {s for s in chosen_sets if s != "midline"}
     marker_set = set_name or (limb_sets.pop() if len(limb_sets) == 1 else "mixed")
+    rules = {node: rules[node] for node in NODES if node in rules}    # skeleton order
     return JointCentres(positions=positions, rules=rules, approximate=frozenset(approximate),
                         marker_set=marker_set, forward=_forward(found), warnings=tuple(warnings))
 

@@ -1,5 +1,8 @@
 """Clinical joint angles (SPEC section 12): the paper's animations, round trips, conventions."""
 
+import importlib.util
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
@@ -136,11 +139,20 @@ def test_globe_angles_point_the_arm_where_isb_says(globe, words):
         assert np.allclose(arm, expected, atol=1e-9), (node, words)
 
 
+@pytest.mark.parametrize("elevation", [0, 180])
+@pytest.mark.parametrize("rotation", [-120, -30, 0, 45, 170])
+def test_globe_at_its_poles_reads_plane_0_and_the_whole_turn(elevation, rotation):
+    for node in ("left_shoulder", "right_shoulder"):
+        q = angles.from_globe(node, [0, elevation, rotation])
+        assert same_angles(angles.globe(node, q), [0, elevation, rotation]), node
+
+
 def test_overhead_reaches_past_the_cardan_lock():
-    q = angles.from_globe("right_shoulder", [0, 180, 0])  # arm straight up, raised sideways
-    assert np.allclose(angles.anatomical("right_shoulder", q), [180, 0, 180], atol=1e-6) or \
-        np.allclose(np.abs(angles.anatomical("right_shoulder", q)), [180, 0, 180], atol=1e-6)
-    assert np.allclose(angles.globe("right_shoulder", q)[:2], [0, 180], atol=1e-6)
+    for node in ("left_shoulder", "right_shoulder"):
+        q = angles.from_globe(node, [0, 180, 0])  # arm straight up, raised sideways
+        assert np.allclose(quat.rotate(q, Y), Z, atol=1e-9)
+        assert same_angles(angles.anatomical(node, q), [180, 0, 180])  # Cardan: flexion 180 ...
+        assert same_angles(angles.globe(node, q), [0, 180, 0])  # globe: what was meant
 
 
 def test_the_pelvis_is_read_against_the_labs_own_vertical():
@@ -172,3 +184,24 @@ def test_swing_twist_reads_lifting_as_ninety_degrees_of_medial_rotation():
         assert np.allclose(direction, Y) and np.isclose(twist, 90)
         elevation, plane = angles.elevation_plane(node, direction)
         assert np.isclose(elevation, 90) and np.isclose(plane, 90)  # forward
+
+
+SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
+
+
+@pytest.mark.skipif(not (SAMPLES / "PiG_Motion-FlatFoot-Full.c3d").is_file(),
+                    reason="../shared/samples is not beside this clone")
+@pytest.mark.skipif(importlib.util.find_spec("arms_animation.core.fit") is None,
+                    reason="core/fit.py has not landed yet")
+def test_fitted_elbow_and_knee_flexion_agree_with_plug_in_gaits_own():
+    from arms_animation.core.c3d import read_c3d
+    from arms_animation.core.fit import fit
+
+    recording = read_c3d(SAMPLES / "PiG_Motion-FlatFoot-Full.c3d")
+    ours = angles.clinical_angles(fit(recording).animation.articulations, up=recording.y_screen)
+    for label in ("LElbowAngles", "RElbowAngles", "LKneeAngles", "RKneeAngles"):
+        theirs, mine = recording.point(label)[:, 0], ours[label][:, 0]
+        both = np.isfinite(theirs) & np.isfinite(mine)
+        assert both.sum() > 0.9 * len(theirs), label
+        rms = np.sqrt(np.mean((mine[both] - theirs[both]) ** 2))
+        assert rms < 2.0, (label, rms)

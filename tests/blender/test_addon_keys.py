@@ -8,14 +8,16 @@ import pytest
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 
 from arms_animation.addon import compat  # noqa: E402
-from arms_animation.addon.armature import STATURE_KEY, find_model, neutral_positions  # noqa: E402
+from arms_animation.addon.armature import STATURE_KEY, find_model  # noqa: E402
 from arms_animation.addon.export import sample_positions  # noqa: E402
+from arms_animation.core.anthropometry import offsets  # noqa: E402
+from arms_animation.core.model import neutral_positions  # noqa: E402
 from arms_animation.core.pipeline import build  # noqa: E402
 from arms_animation.core.skeleton import MAIN_CHILD, NODES, PARENTS  # noqa: E402
 
 
 def test_bones_follow_the_tree_and_the_neutral_pose(model):
-    heads = neutral_positions(1.75)
+    heads = neutral_positions(offsets(1.75))
     assert model[STATURE_KEY] == pytest.approx(1.75)
     assert [b.name for b in model.data.bones] == list(NODES)
     for i, (name, parent) in enumerate(zip(NODES, PARENTS, strict=True)):
@@ -214,8 +216,9 @@ def test_the_nose_is_in_front_and_the_sides_have_two_colours(model):
     for polygon in mesh.polygons:
         centres.setdefault(colour[polygon.material_index], []).append(polygon.center[:])
     centres = {k: np.array(v) for k, v in centres.items()}
-    darkest = min(centres, key=sum)
+    assert len(centres) == 4  # midline, left, right, nose
+    nose = min(centres, key=lambda k: len(centres[k]))
     head = build("bending").positions[0, NODES.index("head")]
-    assert (centres[darkest][:, 1] > head[1] + 0.05).all()  # the face looks along +Y
+    assert (centres[nose][:, 1] > head[1] + 0.05).all()  # the face looks along +Y
     sides = {k: np.sign(v[:, 0]).mean() for k, v in centres.items() if len(v) > 200}
     assert min(sides.values()) < -0.95 and max(sides.values()) > 0.95  # left -X, right +X

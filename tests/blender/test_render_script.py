@@ -64,7 +64,8 @@ def test_runs_from_a_clone_under_any_directory_name(tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--motion", "dancing"], "unknown motion 'dancing'"),
+    (["--motion", "dancing"], "dancing: no such motion file, nor a built-in motion (built-in: "
+                              "bending, lifting)"),
     (["--motion", "{broken}"], "not valid TOML"),
     (["--frames", "1,x"], "--frames: 'x'"),
     (["--frames", "100-130"], "frame 130 is outside 1..125"),
@@ -118,7 +119,7 @@ def test_arms_animation_render_is_the_same_command(tmp_path):
                          timeout=120)
     assert bad.returncode == 2 and not (tmp_path / "no").exists()
     assert bad.stderr.strip().splitlines() == [bad.stderr.strip()]
-    assert "plausible stature" in bad.stderr
+    assert "plausible stature" in bad.stderr and "(option --stature)" in bad.stderr
 
 
 def test_views_show_a_forward_raise_from_the_side_and_the_front_faces_the_camera():
