@@ -13,8 +13,12 @@ regressions named after their papers.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .c3d import Recording
 
 # The names ``joint_centres`` accepts for ``markers`` besides "auto" and a mapping file's path.
 MARKER_SETS: tuple[str, ...] = (
@@ -40,13 +44,14 @@ class JointCentres:
     warnings: tuple[str, ...]
 
 
-def joint_centres(recording, markers: str = "auto",
+def joint_centres(recording: Recording, markers: str = "auto",
                   marker_diameter: float | None = None) -> JointCentres:
     """The 15 joint centres of ``recording`` by the best rule its markers allow, per node.
 
     ``markers`` is "auto", one of :data:`MARKER_SETS`, or the path of a TOML
-    mapping file; ``marker_diameter`` (metres) overrides the file's. See
-    ``docs/marker-sets.md``; the choice of rules lives in ``marker_sets``.
+    mapping file; ``marker_diameter`` (metres, like every length in the core)
+    overrides the file's. See ``docs/marker-sets.md``; the choice of rules
+    lives in ``marker_sets``.
     """
     from .marker_sets import centres_from_markers
 
@@ -193,8 +198,9 @@ def pig_ankle(tib: np.ndarray, kjc: np.ndarray, ank: np.ndarray, *, ankle_width:
               marker_radius: float) -> np.ndarray:
     """Plug-in Gait ankle: ``chord(TIB, KJC, ANK, AnkleWidth/2 + r)``, no tibial torsion.
 
-    Source: Plug-in Gait Reference Guide. A tibial torsion turns the ankle's
-    axes, not its centre's distance from the ankle marker; it is not applied.
+    Source: Plug-in Gait Reference Guide. Plug-in Gait turns the chord's plane
+    about the shank by a measured tibial torsion; that is not applied here (the
+    one reference trial has none to check it against), and the caller warns.
     """
     return chord(tib, kjc, ank, ankle_width / 2.0 + marker_radius)
 
