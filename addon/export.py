@@ -164,10 +164,23 @@ def _own_curves(obj: bpy.types.Object) -> dict | None:
     return curves
 
 
+SCREEN_KEY = "arms_animation_screen"  # custom property on an imported model: its lab's axes
+
+
 def export_c3d(scene: bpy.types.Scene, obj: bpy.types.Object, path: str | Path) -> int:
-    """Write the armature's animation to ``path``; returns the number of frames."""
+    """Write the armature's animation to ``path``; returns the number of frames.
+
+    The file's first frame is the scene's first. Its screen axes are the
+    recording's for an imported model that still stands in its lab's frame
+    (object not turned), else Blender's (+X, +Z up).
+    """
     from ..core.c3d import write_c3d
 
     positions_ = sample_positions(scene, obj)
-    write_c3d(str(path), positions_, scene_fps(scene))
+    screen = ("+X", "+Z")
+    turned = not np.allclose(np.array(obj.matrix_world)[:3, :3], np.eye(3), atol=1e-9)
+    if SCREEN_KEY in obj and not turned:
+        screen = tuple(str(axis) for axis in obj[SCREEN_KEY])
+    write_c3d(str(path), positions_, scene_fps(scene), first_frame=scene.frame_start,
+              screen=screen)
     return positions_.shape[0]

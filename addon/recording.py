@@ -32,6 +32,7 @@ from .armature import (
     own_collection,
     stature_of,
 )
+from .export import SCREEN_KEY, sample_positions
 from .figure import build_figure
 from .keying import held_articulations, hold, key_animation, set_scene_timing, write_keys
 from .stage import build_stage
@@ -79,6 +80,7 @@ def add_recording_model(scene: bpy.types.Scene, animation: Animation, report: di
     model[RECORDING_KEY] = source
     model[REPORT_KEY] = json.dumps(report, default=_plain)
     model[TIMING_KEY] = [float(animation.fps), int(animation.first_frame), animation.frames]
+    model[SCREEN_KEY] = list(animation.screen)
     build_figure(model, animation.stature)
     key_animation(scene, model, animation)
     view_layer = bpy.context.view_layer
@@ -159,8 +161,6 @@ def place_beside(synthetic: bpy.types.Object, recording: bpy.types.Object,
     The scene takes the recording's rate and a frame range covering both
     (the synthetic motion plays at the recording's rate: one scene, one rate).
     """
-    from .export import sample_positions
-
     scene = bpy.context.scene
     fps, first, frames = recording[TIMING_KEY]
     first, frames = int(first), int(frames)
@@ -182,8 +182,6 @@ def _last_key(model: bpy.types.Object) -> int:
 
 def frame_models(scene: bpy.types.Scene) -> None:
     """Camera, light and ground around every model in the scene, over the scene's frames."""
-    from .export import sample_positions
-
     models = find_models(scene)
     if not models:
         return

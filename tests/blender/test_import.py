@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
+ezc3d = pytest.importorskip("ezc3d")
 
 from arms_animation.addon.armature import find_models, rest_heads  # noqa: E402
 from arms_animation.addon.export import sample_positions  # noqa: E402
@@ -166,17 +167,47 @@ def test_an_imported_recording_matches_the_fit(scene):
     assert np.allclose(lasi.matrix_world.translation, sample[frame], atol=1e-6)
 
 
-@needs_fit
-def test_a_file_of_our_own_labels_comes_back_as_written(scene, tmp_path):
+def _y_up_file(tmp_path) -> tuple[Path, np.ndarray]:
+    """Lifting written as a Y-up lab would hold it (its +Z as the lab's +Y), from frame 7."""
     from arms_animation.core.c3d import write_c3d
 
-    animation = build("lifting")
-    path = tmp_path / "lifting.c3d"
-    write_c3d(str(path), animation.positions, animation.fps)
+    positions = build("lifting").positions + (0.3, 0.2, 1.0)
+    lab = positions[..., [0, 2, 1]] * (1.0, 1.0, -1.0)  # x, z, -y: up along +Y
+    path = tmp_path / "y-up.c3d"
+    write_c3d(str(path), lab, 50.0, first_frame=7, screen=("+X", "+Y"))
+    return path, lab
+
+
+@needs_fit
+def test_a_file_of_our_own_labels_comes_back_as_written(scene, tmp_path):
+    path, lab = _y_up_file(tmp_path)
     assert bpy.ops.arms_animation.import_recording(filepath=str(path)) == {"FINISHED"}
     (model,) = find_models(scene)
-    assert (scene.frame_start, scene.frame_end) == (1, 125)
-    assert np.abs(sample_positions(scene, model) - animation.positions).max() < 1e-4
+    assert (scene.frame_start, scene.frame_end) == (7, 131)
+    assert scene.render.fps / scene.render.fps_base == pytest.approx(50.0)
+    assert np.abs(sample_positions(scene, model) - lab).max() < 1e-4
+    out = tmp_path / "again.c3d"
+    assert bpy.ops.arms_animation.export_c3d(filepath=str(out)) == {"FINISHED"}
+    c3d = ezc3d.c3d(str(out))
+    assert c3d["header"]["points"]["first_frame"] + 1 == 7
+    assert c3d["parameters"]["POINT"]["Y_SCREEN"]["value"] == ["+Y"]
+    points = np.transpose(c3d["data"]["points"][:3], (2, 1, 0)) / 1000
+    assert np.abs(points - lab).max() < 1e-6
+
+
+@needs_fit
+def test_a_y_up_lab_turns_z_up_on_request(scene, tmp_path):
+    path, lab = _y_up_file(tmp_path)
+    result = bpy.ops.arms_animation.import_recording(filepath=str(path), z_up=True,
+                                                      show_markers=True)
+    assert result == {"FINISHED"}
+    (model,) = find_models(scene)
+    upright = lab[..., [0, 2, 1]] * (1.0, -1.0, 1.0)  # +90 degrees about X: y -> z, z -> -y
+    assert np.abs(sample_positions(scene, model) - upright).max() < 1e-4
+    scene.frame_set(7 + 40)
+    marker = bpy.data.objects["LWJC"]
+    assert np.allclose(marker.matrix_world.translation, upright[40, NODES.index("left_wrist")],
+                       atol=1e-6)
 
 
 class _Layout:
