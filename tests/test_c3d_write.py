@@ -13,6 +13,7 @@ import ezc3d
 import numpy as np
 import pytest
 from btk_check import BTKRefuses, btk_warnings
+from folders import snapshot
 
 from arms_animation.core.c3d import read_c3d, write_c3d
 from arms_animation.core.errors import ArmsAnimationError
@@ -242,10 +243,6 @@ def test_the_btk_check_refuses_what_btk_refuses(name):
         btk_warnings(SAMPLES / name)
 
 
-def _listing(folder):
-    return {p.name: (p.read_bytes() if p.is_file() else None) for p in folder.iterdir()}
-
-
 BAD_CALLS = {
     "fps zero": dict(fps=0),
     "fps negative": dict(fps=-25),
@@ -293,7 +290,7 @@ def test_refusals_leave_the_directory_as_it_was(tmp_path, case):
     existing = tmp_path / "motion.c3d"
     write_c3d(existing, _motion(5), 25)
     (tmp_path / "adir.c3d").mkdir()
-    before = _listing(tmp_path)
+    before = snapshot(tmp_path)
     positions = call.pop("positions", _motion(5))
     if isinstance(positions, str):
         positions = _motion(5)
@@ -303,7 +300,7 @@ def test_refusals_leave_the_directory_as_it_was(tmp_path, case):
     with pytest.raises(ArmsAnimationError) as err:
         write_c3d(target, positions, fps, **call)
     assert "\n" not in str(err.value) and str(err.value)
-    assert _listing(tmp_path) == before
+    assert snapshot(tmp_path) == before
 
 
 @pytest.mark.parametrize("call, culprit", [
@@ -329,10 +326,10 @@ def test_more_frames_than_a_c3d_file_counts_exactly_are_refused_at_once(tmp_path
 
 
 def test_unwritable_directory_is_refused(read_only_dir):
-    before = _listing(read_only_dir)
+    before = snapshot(read_only_dir)
     with pytest.raises(ArmsAnimationError, match="not writable"):
         write_c3d(read_only_dir / "m.c3d", _motion(2), 25)
-    assert _listing(read_only_dir) == before
+    assert snapshot(read_only_dir) == before
 
 
 def test_written_files_get_ordinary_permissions(tmp_path):
@@ -369,10 +366,10 @@ except ArmsAnimationError as exc:
 def test_a_write_that_fails_midway_keeps_the_old_file_and_leaves_no_temporary(tmp_path):
     existing = tmp_path / "motion.c3d"
     write_c3d(existing, _motion(5), 25)
-    before = _listing(tmp_path)
+    before = snapshot(tmp_path)
     run = subprocess.run([sys.executable, "-c", _FULL_DISK, str(existing)],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     message = run.stdout.strip()
     assert "could not write" in message and "\n" not in message
-    assert _listing(tmp_path) == before
+    assert snapshot(tmp_path) == before

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from folders import snapshot
 
 REPO = Path(__file__).resolve().parents[1]
 SAMPLES = REPO.parent / "shared" / "samples"
@@ -15,10 +16,6 @@ GOOD = 'fps = 25\nframes = 5\n[joints.left_elbow]\nkeys = [{ frame = 1, axis = "
 def run(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "arms_animation", *map(str, args)],
                           capture_output=True, text=True, timeout=120, cwd=cwd)
-
-
-def snapshot(folder: Path) -> dict:
-    return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
 def test_generate_writes_a_c3d_file(tmp_path):
