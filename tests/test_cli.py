@@ -366,3 +366,14 @@ def test_info_interrupted_is_one_line_exit_130(wide):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     _one_line(err, 130, proc.returncode)
+
+
+def test_version_is_the_manifests_and_the_packages():
+    import tomllib
+
+    manifest = tomllib.loads((REPO / "blender_manifest.toml").read_text())["version"]
+    project = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
+    result = run("--version")
+    assert result.returncode == 0
+    assert result.stdout.split() == ["arms-animation", manifest]
+    assert project == manifest
