@@ -205,3 +205,20 @@ def test_fitted_elbow_and_knee_flexion_agree_with_plug_in_gaits_own():
         assert both.sum() > 0.9 * len(theirs), label
         rms = np.sqrt(np.mean((mine[both] - theirs[both]) ** 2))
         assert rms < 2.0, (label, rms)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.sampled_from(["+X", "-X", "+Y", "-Y", "+Z", "-Z"]),
+       st.lists(st.floats(-1, 1), min_size=4, max_size=4).map(np.array))
+def test_the_pelvis_reads_alike_in_a_lab_of_any_vertical(up, raw):
+    """The same body, stood in a lab whose vertical is ``up``, has the same pelvis angles."""
+    assume(np.linalg.norm(raw) > 0.1)
+    body = quat.identity((1, len(skeleton.NODES)))
+    body[0, 0] = quat.normalize(raw)
+    sign, axis = (-1.0 if up[0] == "-" else 1.0), "XYZ".index(up[1])
+    stood = body.copy()
+    stood[0, 0] = quat.multiply(quat.arc(Z, sign * np.eye(3)[axis]), body[0, 0])
+    here = angles.clinical_angles(stood, up=up)["RPelvisAngles"]
+    there = angles.clinical_angles(body)["RPelvisAngles"]
+    assume(abs(there[0, 1]) < 89)  # away from the lock both read one way
+    assert same_angles(here, there)
