@@ -222,3 +222,29 @@ def test_the_pelvis_reads_alike_in_a_lab_of_any_vertical(up, raw):
     there = angles.clinical_angles(body)["RPelvisAngles"]
     assume(abs(there[0, 1]) < 89)  # away from the lock both read one way
     assert same_angles(here, there)
+
+
+@pytest.mark.parametrize("node", [n for n in BALL if n != "back"])
+def test_cardan_components_move_the_segment_the_way_the_limits_name_them(node):
+    """Flexion swings the segment to the front, abduction to the outside, rotation twists it
+    internally: the same words as the ranges of SPEC section 8 use."""
+    direction, twist = angles.swing_twist(node, angles.articulation(node, [30, 0, 0]))
+    assert np.isclose(angles.elevation_plane(node, direction)[1], 90) and np.isclose(twist, 0)
+    direction, twist = angles.swing_twist(node, angles.articulation(node, [0, 30, 0]))
+    assert np.isclose(angles.elevation_plane(node, direction)[1], 0) and np.isclose(twist, 0)
+    _, twist = angles.swing_twist(node, angles.articulation(node, [0, 0, 30]))
+    if skeleton.side(node):
+        assert np.isclose(twist, 30)
+    else:  # the spine's axial rotation is to the left (SPEC 12); its range is symmetric
+        assert np.isclose(abs(twist), 30)
+    for values in ([30, 0, 0], [0, 30, 0], [0, 0, 30]):
+        elevation = angles.elevation_plane(node, angles.swing_twist(
+            node, angles.articulation(node, values))[0])[0]
+        assert np.isclose(elevation, 30 if values[2] == 0 else 0, atol=1e-6)
+
+
+@pytest.mark.parametrize("node", HINGES)
+def test_hinge_flexion_is_the_limits_flexion(node):
+    direction, _ = angles.swing_twist(node, angles.articulation(node, [60, 0, 0]))
+    flexion, deviation = angles.hinge_bend(node, direction)
+    assert np.isclose(flexion, 60) and np.isclose(deviation, 0)
