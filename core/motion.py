@@ -135,8 +135,10 @@ def parse(text: str, where: str = "<motion>") -> Motion:
         tracks[joint] = _track(joint, spec, frames, f"{where}: joints.{joint}", warnings)
     leaves = [joint for joint in tracks if not CHILDREN[joint]]
     if leaves:
-        warnings.append(f"{where}: joints.{', joints.'.join(leaves)}: a leaf of the tree (no "
-                        "child joint), so its keys move no C3D point; they turn its Blender bone")
+        what = ("a leaf of the tree (no child joint), so its keys move no C3D point; they turn "
+                "its Blender bone") if len(leaves) == 1 else ("leaves of the tree (no child "
+                "joint), so their keys move no C3D point; they turn their Blender bones")
+        warnings.append(f"{where}: joints.{', joints.'.join(leaves)}: {what}")
     node_offsets, root, limits_mode = _subject(data, frames, where)
     return Motion(name, fps, frames, tracks, stature, where, node_offsets, root, limits_mode,
                   tuple(warnings))
