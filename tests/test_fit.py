@@ -259,3 +259,30 @@ def test_the_refinement_reaches_scipys_least_squares_optimum():
         start = np.sum((closed.positions[f] - noisy[f]) ** 2)
         assert ours <= 2 * best.cost * (1 + 1e-6) + 1e-12  # cost is half the sum of squares
         assert start > 2 * best.cost * 1.01  # the closed form alone is not the optimum
+
+
+def test_the_thorax_markers_keep_the_arms_where_the_head_drops_out():
+    """A neck turned well away from the back: the thorax's forward stands in for the head."""
+    frames = 200
+    rng = np.random.default_rng(6)
+    art = quat.identity((frames, 15))
+    art[:, AT["back"]] = quat.from_axis_angle((0, 0, 1), np.linspace(0, 3, frames))
+    art[:, AT["neck"]] = quat.from_axis_angle((1, 0.3, 0), np.linspace(-0.6, 0.6, frames))
+    for side in ("left", "right"):
+        art[:, AT[f"{side}_shoulder"]] = quat.from_axis_angle(rng.normal(size=3), 1.0)
+        art[:, AT[f"{side}_elbow"]] = quat.from_axis_angle((1, 0, 0), 1.2)
+    offsets = anthropometry.offsets()
+    measured, turns = model.evaluate(art, offsets, np.zeros((frames, 3)))
+    forward = quat.rotate(turns[:, AT["neck"]], (0, 1, 0))  # the thorax's forward
+    gappy = measured.copy()
+    gappy[80:140, AT["head"]] = np.nan
+    arms = [AT[f"{s}_{j}"] for s in ("left", "right") for j in ("shoulder", "elbow", "wrist")]
+    error, turn = {}, {}
+    for name, given in (("thorax", forward), ("back", None)):
+        animation = fit_centres(centres(gappy, given), 100.0).animation
+        error[name] = np.linalg.norm(animation.positions - measured, axis=2)[80:140, arms].max()
+        neck = animation.articulations[80:140, AT["neck"]]
+        turn[name] = np.max(quat.to_axis_angle(quat.multiply(
+            quat.conjugate(art[80:140, AT["neck"]]), neck))[1])
+    assert error["thorax"] < 1e-6 and error["back"] < 1e-4  # metres: the arms are kept
+    assert turn["thorax"] < 1e-6 < 0.1 < turn["back"]  # radians: the neck's own turn is known
