@@ -82,6 +82,10 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
                           subject.warnings)
     warnings += subject.warnings
     articulations, root = closed_form(work, subject.offsets, forward)
+    if not np.isfinite(root).all(axis=1).any():
+        raise ArmsAnimationError(
+            f"{name}: no frame has three of the trunk's joint centres (BACK, LHJC, RHJC, NECK) "
+            f"that the fit starts from; the marker set gave {_given(measured)}", option="markers")
     if refine:
         from .refine import refine as _refine
 
@@ -346,6 +350,11 @@ def error_report(measured, fitted, subject, centres, warnings, out_of_range, set
         "options": settings,
         "warnings": list(warnings),
     }
+
+
+def _given(measured: np.ndarray) -> str:
+    given = [LABELS[i] for i in range(len(LABELS)) if np.isfinite(measured[:, i]).all(axis=1).any()]
+    return ", ".join(given) if given else "none of the 15"
 
 
 def _label(node: str) -> str:

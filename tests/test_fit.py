@@ -286,3 +286,12 @@ def test_the_thorax_markers_keep_the_arms_where_the_head_drops_out():
             quat.conjugate(art[80:140, AT["neck"]]), neck))[1])
     assert error["thorax"] < 1e-6 and error["back"] < 1e-4  # metres: the arms are kept
     assert turn["thorax"] < 1e-6 < 0.1 < turn["back"]  # radians: the neck's own turn is known
+
+
+def test_a_recording_without_a_trunk_is_refused_in_one_line():
+    measured, _ = subject_motion(frames=30)
+    trunkless = measured.copy()
+    trunkless[:, [AT["back"], AT["left_hip"], AT["right_hip"]]] = np.nan
+    with pytest.raises(ArmsAnimationError, match="BACK, LHJC, RHJC, NECK") as error:
+        fit_centres(centres(trunkless), 100.0, name="walk.c3d")
+    assert str(error.value).startswith("walk.c3d: ") and "NECK, HEAD" in str(error.value)
