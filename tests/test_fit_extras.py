@@ -110,3 +110,21 @@ def test_a_tolerance_without_a_motion_file_is_refused(trial, tmp_path, capsys):
                  "--motion-tolerance", "1"])
     assert code == 2 and "--motion-out" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_batch_on_a_dask_cluster_gives_the_same_summary(trial, tmp_path, capsys):
+    distributed = pytest.importorskip("dask.distributed")
+    data = tmp_path / "data"
+    data.mkdir()
+    shutil.copy(trial, data / "one.c3d")
+    (data / "broken.c3d").write_bytes(b"\x02\x50" + bytes(100))
+    out = tmp_path / "out"
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                  dashboard_address=None) as cluster:
+        code = main(["fit", str(data), "--output-dir", str(out),
+                     "--scheduler", cluster.scheduler_address])
+    assert code == 1
+    with open(out / "summary.csv", newline="") as stream:
+        rows = {Path(r["file"]).name: r["status"] for r in csv.DictReader(stream)}
+    assert rows == {"broken.c3d": "failed", "one.c3d": "fitted"}
+    assert points(out / "one.c3d").shape == (315, 15, 3)
