@@ -44,6 +44,7 @@ def write(motion: str, output: Path, stature: float | None = None, fps: float | 
         from ..core.angles import clinical_angles
 
         extra["angles"] = clinical_angles(animation.articulations, up=animation.screen[1])
-    write_c3d(output, animation.positions, animation.fps, **extra)
+    write_c3d(output, animation.positions, animation.fps, first_frame=animation.first_frame,
+              screen=animation.screen, **extra)
     print(f"{output}: {animation.name}, {animation.frames} frames at {animation.fps:g} fps, "
           f"stature {animation.stature:g} m" + (", with joint angles" if angles else ""))

@@ -26,7 +26,7 @@ from .skeleton import CHILDREN, INDEX, NODES
 BUILTIN_DIR = Path(__file__).with_name("motions")
 BUILTIN = ("bending", "lifting")
 _TOP_KEYS = {"name", "fps", "frames", "stature", "joints", "description",
-             "offsets", "root", "limits"}
+             "offsets", "root", "limits", "first_frame", "screen"}
 _JOINT_KEYS = {"keys", "ease"}
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 _ROTATION_FIELDS = ("axis", "angle", "quaternion")
@@ -56,6 +56,8 @@ class Motion:
     root: RootTrack | None = None  # None: the root stays at the origin
     limits: str = "enforce"  # "report": out-of-range frames warn (measured motion)
     warnings: tuple[str, ...] = ()  # what the file does that is legal but likely a mistake
+    first_frame: int = 1  # a fitted motion's recording: its first frame number ...
+    screen: tuple[str, str] = ("+X", "+Z")  # ... and its POINT:X_SCREEN, Y_SCREEN
 
 
 @dataclass(frozen=True)
@@ -139,7 +141,7 @@ def parse(text: str, where: str = "<motion>") -> Motion:
                         "child joint), so its keys move no C3D point; they turn its Blender bone")
     node_offsets, root, limits_mode = _subject(data, frames, where)
     return Motion(name, fps, frames, tracks, stature, where, node_offsets, root, limits_mode,
-                  tuple(warnings))
+                  tuple(warnings), **_lab(data, where))
 
 
 def _subject(data: dict, frames: int, where: str):
@@ -150,6 +152,21 @@ def _subject(data: dict, frames: int, where: str):
     node_offsets = _offsets(data["offsets"], f"{where}: offsets") if "offsets" in data else None
     root = _root(data["root"], frames, f"{where}: root") if "root" in data else None
     return node_offsets, root, limits_mode
+
+
+def _lab(data: dict, where: str) -> dict:
+    """The optional ``first_frame`` and ``screen`` of a fitted motion's recording (C3D output)."""
+    first = data.get("first_frame", 1)
+    if isinstance(first, bool) or not isinstance(first, int) or not 1 <= first <= 2**31 - 1:
+        raise ArmsAnimationError(f"{where}: first_frame {first!r} must be a whole number >= 1")
+    screen = data.get("screen", ["+X", "+Z"])
+    names = [f"{sign}{axis}" for axis in "XYZ" for sign in "+-"]
+    if not isinstance(screen, list) or len(screen) != 2 or not all(
+            isinstance(s, str) and s.upper() in names for s in screen) \
+            or screen[0][-1].upper() == screen[1][-1].upper():
+        raise ArmsAnimationError(f"{where}: screen {screen!r} must be two axes such as "
+                                 '["+X", "+Z"] (X_SCREEN, Y_SCREEN: the lab\'s vertical second)')
+    return {"first_frame": first, "screen": (screen[0].upper(), screen[1].upper())}
 
 
 def _offsets(table, where: str) -> np.ndarray:
@@ -373,7 +390,8 @@ def retime(motion: Motion, fps: float | None = None, frames: int | None = None) 
     root = motion.root and RootTrack(1.0 + (motion.root.frames - 1.0) * scale,
                                      motion.root.positions)
     return Motion(motion.name, new_fps, new_frames, tracks, motion.stature, motion.source,
-                  motion.offsets, root, motion.limits, motion.warnings)
+                  motion.offsets, root, motion.limits, motion.warnings,
+                  first_frame=motion.first_frame, screen=motion.screen)
 
 
 def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list[str]]:

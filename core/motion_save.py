@@ -96,6 +96,10 @@ def to_toml(animation: Animation, tolerance: float = 0.0,
     lines = [f"name = {_string(_name(animation.name))}",
              f"description = {_string(source + keys)}",
              f"fps = {animation.fps!r}", f"frames = {animation.frames}"]
+    if animation.first_frame != 1:
+        lines.append(f"first_frame = {int(animation.first_frame)}  # the recording's")
+    if tuple(animation.screen) != ("+X", "+Z"):
+        lines.append(f"screen = {json.dumps(list(animation.screen))}  # X_SCREEN, Y_SCREEN")
     stature = _stature(animation.stature)
     if stature is not None:
         lines.append(f"stature = {stature!r}")

@@ -67,4 +67,5 @@ def build(
     root = motions.root_positions(motion)
     return Animation(motion.name, motion.fps, height, articulations,
                      positions(articulations, node_offsets, root), node_offsets,
-                     tuple(warnings), root=root)
+                     tuple(warnings), root=root, first_frame=motion.first_frame,
+                     screen=motion.screen)

@@ -40,6 +40,8 @@ def test_a_saved_fit_reloads_through_generate_to_its_positions(trial, tmp_path, 
     kept = np.isfinite(measured)
     assert kept.mean() > 0.8
     assert np.abs(generated[kept] - measured[kept]).max() < 1e-4  # 0.1 mm
+    first = [ezc3d.c3d(str(path))["header"]["points"]["first_frame"] for path in (fitted, again)]
+    assert first[0] == first[1] == 147  # the recording's frame 148, counted from 0 by ezc3d
 
 
 def test_a_thinned_fit_keeps_fewer_keys_and_stays_close(trial, tmp_path, capsys):

@@ -187,3 +187,26 @@ def test_a_fit_named_by_its_recording_path_is_named_by_the_file(tmp_path):
     motion_save.save(named, tmp_path / "w.toml")
     assert motion.load(tmp_path / "w.toml").name == "walk 3"
     assert reload(tmp_path / "w.toml").name == "walk 3"
+
+
+def test_a_fit_keeps_its_recordings_first_frame_and_screen_axes_through_generate(tmp_path):
+    fitted = walk()
+    lab = pipeline.Animation("walk", fitted.fps, fitted.stature, fitted.articulations,
+                             fitted.positions, fitted.offsets, root=fitted.root,
+                             first_frame=148, screen=("+Z", "+Y"))
+    motion_save.save(lab, tmp_path / "walk.toml")
+    assert main(["generate", str(tmp_path / "walk.toml"), "-o", str(tmp_path / "w.c3d")]) == 0
+    c3d = ezc3d.c3d(str(tmp_path / "w.c3d"))
+    assert c3d["header"]["points"]["first_frame"] == 147  # ezc3d counts from 0
+    point = c3d["parameters"]["POINT"]
+    assert point["X_SCREEN"]["value"] == ["+Z"] and point["Y_SCREEN"]["value"] == ["+Y"]
+
+
+@pytest.mark.parametrize(("line", "words"), [
+    ("first_frame = 0", "first_frame 0 must be"),
+    ('screen = ["+X", "+X"]', "must be two axes"),
+    ('screen = ["up", "+Z"]', "must be two axes"),
+])
+def test_bad_first_frame_or_screen_is_refused(line, words):
+    with pytest.raises(ArmsAnimationError, match=words):
+        motion.parse(f"fps = 25\nframes = 11\n{line}\n", "mine.toml")
