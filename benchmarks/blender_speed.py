@@ -91,7 +91,7 @@ def export_speed(scene: bpy.types.Scene, model: bpy.types.Object, folder: str) -
 
 
 def import_speed(folder: str) -> None:
-    """Markers as empties (193 points, 315 frames, from an array); recordings, once fit exists."""
+    """Markers as empties (193 points x 315 frames, from an array); recordings by the operator."""
     rng = np.random.default_rng(0)
     points = rng.uniform(-1.0, 1.0, (315, 193, 3))
     points[100:120, ::7] = np.nan
@@ -106,11 +106,8 @@ def import_speed(folder: str) -> None:
 
     seconds = best(markers, 3)
     print(f"193 markers x 315 frames as keyed empties (with a model): {seconds:.2f} s")
-    try:
-        from arms_animation.core.fit import fit  # noqa: F401
-    except ImportError:
-        print("importing recordings: core.fit is not there yet, not measured")
-        return
+    from arms_animation.core.fit import fit
+
     pig = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
     if pig.exists():
         for show in (False, True):
@@ -121,14 +118,16 @@ def import_speed(folder: str) -> None:
                   f"{verdict(seconds < target)})")
     else:
         print(f"{pig} is absent: PiG import not measured")
-    from arms_animation.core.c3d import write_c3d
+    from arms_animation.core.c3d import read_c3d, write_c3d
 
     long = pipeline.build("lifting", frames=60_000)
     path = os.path.join(folder, "centres.c3d")
     write_c3d(path, long.positions, long.fps)
-    seconds = best(lambda: _import(path, False), 1)
+    seconds = best(lambda: _import(path, False), 2)
+    core = best(lambda: fit(read_c3d(path)), 2)  # the baseline: arms-animation fit's work
     print(f"import of a 60,000-frame recording of joint centres: {seconds:.2f} s "
-          f"(target < 3 s: {verdict(seconds < 3)})")
+          f"(target < 3 s: {verdict(seconds < 3)}); of which reading and fitting (the core, "
+          f"as arms-animation fit) {core:.2f} s, Blender {seconds - core:.2f} s")
 
 
 def _import(path, show_markers: bool) -> None:
