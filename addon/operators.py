@@ -45,7 +45,7 @@ class _Guarded:
         try:
             return self.run(context)
         except (ArmsAnimationError, OSError) as error:
-            self.report({"ERROR"}, str(error))
+            self.report({"ERROR"}, self.hint(error))
             return {"CANCELLED"}
         except Exception as error:  # a bug of ours: a message for the user, details for us
             import traceback
@@ -54,6 +54,14 @@ class _Guarded:
             self.report({"ERROR"}, f"internal error, please report it: "
                                    f"{type(error).__name__}: {error}")
             return {"CANCELLED"}
+
+    def hint(self, error: Exception) -> str:
+        """The message, plus the operator's setting that holds the option the core named."""
+        option = getattr(error, "option", None)
+        settings = self.properties.bl_rna.properties
+        if option and option in settings:
+            return f"{error} (setting {settings[option].name})"
+        return str(error)
 
     def missing_model(self, context) -> bool:
         from .armature import NO_MODEL

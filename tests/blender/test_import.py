@@ -256,3 +256,13 @@ def test_file_import_offers_the_recording_once(scene):
     assert menu_import not in import_menu()
     arms_animation.register()
     assert import_menu().count(menu_import) == 1
+
+
+def test_a_bad_setting_is_one_line_naming_the_setting(scene, tmp_path):
+    path, _ = _y_up_file(tmp_path)
+    with pytest.raises(RuntimeError) as error:
+        bpy.ops.arms_animation.import_recording(filepath=str(path), lowpass=1000.0)
+    message = str(error.value).strip()
+    assert len(message.splitlines()) == 1
+    assert message.endswith("(setting Low-pass (Hz))")
+    assert find_models(scene) == []
