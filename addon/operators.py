@@ -197,6 +197,13 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
                            description="Interpolate gaps up to this many frames (0: none)")
     lowpass: FloatProperty(name="Low-pass (Hz)", default=0.0, min=0.0,
                            description="Zero-lag Butterworth cut-off in Hz (0: no filter)")
+    static: StringProperty(name="Static Trial", subtype="FILE_PATH", default="",
+                           description="A standing trial of the same subject for the offsets "
+                                       "(empty: from this recording)")
+    marker_diameter: FloatProperty(name="Marker Diameter (mm)", default=0.0, min=0.0,
+                                   description="0: the file's PROCESSING value")
+    clamp: BoolProperty(name="Clamp", default=False,
+                        description="Limit articulations to the anatomical ranges")
     show_markers: BoolProperty(name="Show Markers", default=False,
                                description="Also bring the recorded markers in as empties")
     z_up: BoolProperty(name="Y-up Lab to Z-up", default=False,
@@ -220,8 +227,11 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
         path = bpy.path.abspath(self.filepath)
         _, result = import_recording(
             context.scene, path, markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
-            lowpass=self.lowpass, show_markers=self.show_markers, z_up=self.z_up)
-        for warning in result.animation.warnings:
+            lowpass=self.lowpass, clamp=self.clamp,
+            static=bpy.path.abspath(self.static) if self.static else None,
+            marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None,
+            show_markers=self.show_markers, z_up=self.z_up)
+        for warning in result.report.get("warnings", ()):
             self.report({"WARNING"}, warning)
         rmse = result.report.get("rmse_mm")
         error = f", RMSE {rmse:.1f} mm" if isinstance(rmse, (int, float)) else ""

@@ -76,7 +76,7 @@ def draw_recording(layout, context, model) -> None:
     if "fitted_frames" in report and "frames" in report:
         box.label(text=f"Frames fitted: {report['fitted_frames']} of {report['frames']}")
     if isinstance(report.get("rmse_mm"), (int, float)):
-        box.label(text=f"RMSE: {report['rmse_mm']:.1f} mm")
+        box.label(text=f"RMSE: {report['rmse_mm']:.1f} mm (limb joints)")
     column = box.column(align=True)
     for joint, error in (report.get("joints") or {}).items():
         rmse, worst = error.get("rmse_mm"), error.get("max_mm")

@@ -48,9 +48,11 @@ _CONSTANT = bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items["CO
 
 def import_recording(scene: bpy.types.Scene, path: str | Path, *, markers: str = "auto",
                      refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
-                     show_markers: bool = False, z_up: bool = False):
-    """Read, fit (``core.fit.fit``, the function behind ``arms-animation fit``) and key
-    ``path`` as a new model; returns ``(model, FitResult)``.
+                     clamp: bool = False, static: str | Path | None = None,
+                     marker_diameter: float | None = None, show_markers: bool = False,
+                     z_up: bool = False):
+    """Read, fit (``core.fit.fit``, the function behind ``arms-animation fit``, with its
+    defaults) and key ``path`` as a new model; returns ``(model, FitResult)``.
 
     The core reads and fits everything before Blender data is touched, so a
     file it refuses changes nothing.
@@ -59,8 +61,9 @@ def import_recording(scene: bpy.types.Scene, path: str | Path, *, markers: str =
     from ..core.fit import fit
 
     recording = read_c3d(str(path))
-    result = fit(recording, markers=markers, refine=refine, fill_gaps=fill_gaps,
-                 lowpass=lowpass)
+    standing = None if static is None else read_c3d(str(static))
+    result = fit(recording, markers=markers, static=standing, marker_diameter=marker_diameter,
+                 refine=refine, fill_gaps=fill_gaps, lowpass=lowpass, clamp=clamp)
     model = add_recording_model(scene, result.animation, result.report,
                                 name=Path(path).stem, source=str(path))
     if z_up and recording.y_screen.upper() == "+Y":

@@ -134,12 +134,16 @@ def test_a_file_that_is_not_c3d_is_one_line_and_changes_nothing(scene, tmp_path)
 
 @needs_fit
 @needs_pig
-def test_an_imported_recording_matches_the_fit(scene):
-    from arms_animation.core.c3d import read_c3d
-    from arms_animation.core.fit import fit
+def test_an_imported_recording_matches_the_fit(scene, tmp_path):
+    import json
 
+    from arms_animation.cli import main
+    from arms_animation.core.c3d import read_c3d
+
+    fitted_file, report_file = tmp_path / "fitted.c3d", tmp_path / "report.json"
+    assert main(["fit", str(PIG), "--output", str(fitted_file),
+                 "--report", str(report_file)]) == 0
     recording = read_c3d(str(PIG))
-    expected = fit(recording)
     result = bpy.ops.arms_animation.import_recording(filepath=str(PIG), show_markers=True)
     assert result == {"FINISHED"}
     (model,) = find_models(scene)
@@ -148,13 +152,11 @@ def test_an_imported_recording_matches_the_fit(scene):
     first = recording.first_frame
     assert (scene.frame_start, scene.frame_end) == (first, first + recording.frames - 1)
     heads = sample_positions(scene, model)
-    fitted = expected.animation.positions
+    fitted = read_c3d(str(fitted_file)).points  # metres, NaN where the fit left a joint out
     valid = np.isfinite(fitted).all(axis=2)
-    assert valid.any(axis=1).all()
+    assert heads.shape == fitted.shape and valid.any(axis=1).all()
     assert np.abs(heads - fitted)[valid].max() < 1e-4  # 0.1 mm, every frame
-    report = report_of(model)
-    assert report["joints"].keys() == expected.report["joints"].keys()
-    assert report["rmse_mm"] == pytest.approx(expected.report["rmse_mm"])
+    assert report_of(model) == json.loads(report_file.read_text())
     markers = [label for label, kind in zip(recording.labels, recording.types, strict=True)
                if kind == "marker"]
     children = [c for c in model.users_collection[0].children]
@@ -240,7 +242,7 @@ def test_the_panel_shows_the_error_of_each_joint(scene):
     VIEW3D_PT_arms_animation.draw(type("Panel", (), {"layout": _Layout(log)})(), bpy.context)
     assert {"arms_animation.import_recording", "arms_animation.side_by_side"} <= set(log)
     assert "Fit of walking.c3d" in log
-    assert "RMSE: 4.9 mm" in log and "Frames fitted: 120 of 125" in log
+    assert "RMSE: 4.9 mm (limb joints)" in log and "Frames fitted: 120 of 125" in log
     assert "LKJC: 3.2 mm RMSE, 9.5 max" in log and "HEAD: not fitted" in log
 
 
