@@ -268,3 +268,23 @@ def test_a_bad_setting_is_one_line_naming_the_setting(scene, tmp_path):
     assert len(message.splitlines()) == 1
     assert message.endswith("(setting Low-pass (Hz))")
     assert find_models(scene) == []
+
+
+@needs_fit
+def test_a_gap_in_a_recording_holds_the_bones_and_the_rest_matches(scene, tmp_path):
+    from arms_animation.core.c3d import write_c3d
+
+    positions = build("bending").positions + (0.0, 0.0, 1.0)
+    wrist = NODES.index("left_wrist")
+    positions[40:50, wrist] = np.nan
+    path = tmp_path / "gap.c3d"
+    write_c3d(str(path), positions, 25.0)
+    assert bpy.ops.arms_animation.import_recording(filepath=str(path)) == {"FINISHED"}
+    (model,) = find_models(scene)
+    heads = sample_positions(scene, model)
+    valid = np.isfinite(positions).all(axis=2)
+    assert np.abs(heads - positions)[valid].max() < 1e-4
+    assert np.isfinite(heads).all()
+    held = heads[40:50, wrist] - heads[40:50, NODES.index("left_elbow")]
+    before = heads[39, wrist] - heads[39, NODES.index("left_elbow")]
+    assert np.abs(held - before).max() < 1e-4  # the forearm keeps its last fitted direction
