@@ -16,12 +16,11 @@ import json
 import math
 import os
 import sys
-import tempfile
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 
 from ..core.errors import ArmsAnimationError
-from ..core.paths import check_writable
+from ..core.paths import check_output_dir, make_output_dir, write_atomic
 
 COLUMNS = ("file", "status", "frames", "fitted_frames", "rmse_mm", "markers", "error")
 SUMMARY = "summary.csv"
@@ -78,17 +77,8 @@ def outputs(files: Sequence[Path], out_dir: Path) -> dict[Path, Path]:
 
 
 def prepare(out_dir: str | os.PathLike) -> Path:
-    """Create the output directory if need be, and refuse one we cannot write in."""
-    folder = Path(out_dir)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except FileExistsError:
-        raise ArmsAnimationError(f"{folder}: exists and is not a directory") from None
-    except OSError as error:
-        raise ArmsAnimationError(f"{folder}: cannot create the output directory "
-                                 f"({error.strerror or error})") from None
-    check_writable(folder, folder / SUMMARY)
-    return folder
+    """The output directory, made if need be (only if its parent exists), or refused."""
+    return make_output_dir(out_dir, option="output_dir")
 
 
 def safely(work: Worker, file: Path) -> dict:
@@ -188,19 +178,7 @@ def write_summary(rows: Iterable[dict], path: Path) -> None:
     writer = csv.DictWriter(text, COLUMNS, lineterminator="\n")
     writer.writeheader()
     writer.writerows(rows)
-    _atomic_text(path, text.getvalue(), ".csv")
-
-
-def _atomic_text(path: Path, text: str, suffix: str) -> None:
-    handle, temporary = tempfile.mkstemp(prefix=".arms_", suffix=f".tmp{suffix}", dir=path.parent)
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="") as stream:
-            stream.write(text)
-        os.replace(temporary, path)
-    except OSError as error:
-        Path(temporary).unlink(missing_ok=True)
-        raise ArmsAnimationError(f"{path}: could not write ({error.strerror or error})") \
-            from None
+    write_atomic(path, text.getvalue())
 
 
 def line(done: int, total: int, row: dict) -> str:
@@ -220,8 +198,8 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
     ``work_for(out_dir)`` gives the worker, so the options reach every process.
     """
     files = recordings(patterns)
+    outputs(files, check_output_dir(out_dir, option="output_dir"))  # clashes: before any work
     folder = prepare(out_dir)
-    outputs(files, folder)  # refuse clashing names before any work
     rows = run_batch(files, work_for(folder), jobs=jobs, scheduler=scheduler,
                      progress=lambda done, total, row: print(line(done, total, row), flush=True))
     summary = folder / SUMMARY
@@ -297,7 +275,7 @@ def write_fitted(result, target: Path, angles: bool = False) -> None:
 def write_report(report: dict, path: Path) -> None:
     """The report as JSON, written whole or not at all."""
     text = json.dumps(_plain(report), indent=2, allow_nan=False) + "\n"
-    _atomic_text(path, text, ".json")
+    write_atomic(path, text)
 
 
 def _plain(value):

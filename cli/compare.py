@@ -10,11 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import tempfile
 from pathlib import Path
-
-from ..core.errors import ArmsAnimationError
 
 _COMPONENTS = ("x: flexion (+) / extension", "y: abduction (+) / adduction",
                "z: internal (+) / external rotation")
@@ -39,7 +35,7 @@ def add(commands) -> None:
 
 def run(args: argparse.Namespace) -> None:
     from ..core import compare as core
-    from ..core.paths import check_output_dir, check_output_file
+    from ..core.paths import check_output_dir, check_output_file, write_atomic
 
     json_path = check_output_file(args.json, (".json",), option="json") if args.json else None
     if args.plot:
@@ -47,14 +43,12 @@ def run(args: argparse.Namespace) -> None:
 
         check_matplotlib()
         plot_dir = check_output_dir(args.plot, option="plot")
-        if plot_dir.exists() and not plot_dir.is_dir():
-            raise ArmsAnimationError(f"{plot_dir}: exists and is not a directory", option="plot")
     a, b = core.trial(args.first), core.trial(args.second)
     result = core.compare(a, b, frames_as_is=args.frames_as_is, cycles=args.cycles)
     if args.plot:
         written = plot(plot_dir, a, b, args.frames_as_is)
     if json_path is not None:
-        _write_atomic(json_path, json.dumps(result, indent=2) + "\n")
+        write_atomic(json_path, json.dumps(result, indent=2) + "\n")
     print(core.table(result))
     if json_path is not None:
         print(f"{json_path}: the figures as JSON")
@@ -62,29 +56,15 @@ def run(args: argparse.Namespace) -> None:
         print(f"{plot_dir}: {len(written)} plots")
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    handle, temporary = tempfile.mkstemp(prefix=".arms_", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as out:
-            out.write(text)
-        os.replace(temporary, path)
-    except OSError as error:
-        Path(temporary).unlink(missing_ok=True)
-        raise ArmsAnimationError(f"{path}: could not write ({error.strerror or error})") from None
-
-
 def plot(folder: Path, a, b, frames_as_is: bool) -> list[Path]:
     """One PNG per angle label: the x, y, z curves of both files over each other."""
     from ..core.angles import ANGLE_LABELS
     from ..core.compare import HINGE_LABELS, curves
-    from .plots import _matplotlib, _save
+    from ..core.paths import make_output_dir
+    from .plots import figure_classes, save_png
 
-    canvas, figure_type = _matplotlib()
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise ArmsAnimationError(f"{folder}: cannot create the plot directory "
-                                 f"({error.strerror or error})", option="plot") from None
+    canvas, figure_type = figure_classes()
+    folder = make_output_dir(folder, option="plot")
     written = []
     for label in ANGLE_LABELS:
         rows = 1 if label in HINGE_LABELS else 3
@@ -100,5 +80,5 @@ def plot(folder: Path, a, b, frames_as_is: bool) -> list[Path]:
         axes[0].legend(fontsize=8, frameon=False)
         axes[-1].set_xlabel("frame" if frames_as_is else "% of each file's duration")
         figure.suptitle(label, fontsize=11)
-        written.append(_save(canvas, figure, folder / f"{label}.png"))
+        written.append(save_png(canvas, figure, folder / f"{label}.png"))
     return written

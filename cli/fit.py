@@ -59,9 +59,9 @@ def run(args: argparse.Namespace) -> int | None:
                                  "or give --output-dir for a batch")
     if not args.output:
         raise ArmsAnimationError("no output file given", option="output")
-    output = check_output_path(args.output)
+    output = check_output_path(args.output, option="output")
     if args.report:
-        check_output_path(args.report, ".json")
+        check_output_path(args.report, ".json", option="report")
     fit_extras.check(args)
     recording = read_c3d(args.recording[0])
     static = read_c3d(args.static) if args.static else None

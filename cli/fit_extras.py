@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
 from ..core.errors import ArmsAnimationError
-from ..core.paths import check_output_path, check_writable
+from ..core.paths import check_output_dir, check_output_path
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -37,19 +36,12 @@ def check(args: argparse.Namespace) -> None:
         raise ArmsAnimationError("a tolerance applies only to a saved motion file",
                                  option="motion_out")
     if args.motion_out:
-        check_output_path(args.motion_out, ".toml")
+        check_output_path(args.motion_out, ".toml", option="motion_out")
     if args.plot:
         from .plots import check_matplotlib
 
         check_matplotlib()
-        folder = Path(args.plot)
-        if folder.exists() and not folder.is_dir():
-            raise ArmsAnimationError(f"{folder}: exists and is not a directory", option="plot")
-        existing = folder if folder.is_dir() else folder.parent
-        if not existing.is_dir():
-            raise ArmsAnimationError(f"{folder}: its parent directory {existing} does not exist",
-                                     option="plot")
-        check_writable(existing, folder)
+        check_output_dir(args.plot, option="plot")
 
 
 def write(args: argparse.Namespace, result, title: str = "") -> list[str]:

@@ -9,14 +9,15 @@ Agg canvas, headless, imported only here (an optional extra).
 
 from __future__ import annotations
 
+import io
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ..core.errors import ArmsAnimationError
+from ..core.paths import make_output_dir, write_atomic
 from ..core.skeleton import INDEX, LABELS, NODES, PARENT_INDEX, side
 
 GROUPS = (
@@ -42,13 +43,8 @@ def write_plots(folder: str | os.PathLike, fitted: np.ndarray, measured: np.ndar
     plainly stands along another axis overrides it (Y_SCREEN is often absent).
     """
     _axis(up)  # refused before anything is drawn
-    canvas, figure_type = _matplotlib()
-    target = Path(folder)
-    try:
-        target.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise ArmsAnimationError(f"{target}: cannot create the plot directory "
-                                 f"({error.strerror or error})") from None
+    canvas, figure_type = figure_classes()
+    target = make_output_dir(folder, option="plot")
     fitted, measured = np.asarray(fitted, float), np.asarray(measured, float)
     error_mm = 1000.0 * np.linalg.norm(fitted - measured, axis=-1)
     written = []
@@ -56,16 +52,16 @@ def write_plots(folder: str | os.PathLike, fitted: np.ndarray, measured: np.ndar
                                                      title)),
                          ("sticks.png", _stick_figure(figure_type, fitted, measured, fps,
                                                       first_frame, up, title))):
-        written.append(_save(canvas, figure, target / name))
+        written.append(save_png(canvas, figure, target / name))
     return written
 
 
 def check_matplotlib() -> None:
     """Refuse, in one line, before any work, when matplotlib is not installed."""
-    _matplotlib()
+    figure_classes()
 
 
-def _matplotlib():
+def figure_classes():
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
@@ -264,16 +260,9 @@ def _colour(node: str) -> str:
     return _PALETTE[side(node)][_SHADES[node.removeprefix("left_").removeprefix("right_")]]
 
 
-def _save(canvas_type, figure, path: Path) -> Path:
-    """The PNG written whole under a temporary name, then moved into place."""
+def save_png(canvas_type, figure, path: Path) -> Path:
+    """The figure drawn as PNG, then written whole or not at all (``write_atomic``)."""
     canvas_type(figure)
-    handle, temporary = tempfile.mkstemp(prefix=".arms_", suffix=".tmp.png", dir=path.parent)
-    os.close(handle)
-    try:
-        figure.savefig(temporary, format="png")
-        os.replace(temporary, path)
-    except OSError as error:
-        Path(temporary).unlink(missing_ok=True)
-        raise ArmsAnimationError(f"{path}: could not write ({error.strerror or error})") \
-            from None
-    return path
+    image = io.BytesIO()
+    figure.savefig(image, format="png")
+    return write_atomic(path, image.getvalue())

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -24,7 +23,7 @@ from . import quaternion as quat
 from .anthropometry import check_stature
 from .anthropometry import offsets as stature_offsets
 from .errors import ArmsAnimationError
-from .paths import check_output_path
+from .paths import check_output_path, write_atomic
 from .pipeline import Animation
 from .skeleton import NODES
 
@@ -147,16 +146,7 @@ def save(animation: Animation, path: str | os.PathLike, tolerance: float = 0.0,
     """Write ``to_toml`` atomically (an existing file is replaced whole or not at all)."""
     target = check_output_path(path, ".toml")
     text, warnings = to_toml(animation, tolerance, root_tolerance)
-    folder = target.parent if str(target.parent) else Path(".")
-    handle, temporary = tempfile.mkstemp(prefix=".arms_", suffix=".tmp.toml", dir=folder)
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
-        os.replace(temporary, target)
-    except OSError as error:
-        Path(temporary).unlink(missing_ok=True)
-        raise ArmsAnimationError(f"{target}: could not write ({error.strerror or error})") \
-            from None
+    write_atomic(target, text)
     return warnings
 
 

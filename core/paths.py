@@ -1,4 +1,10 @@
-"""Checks on where output goes, made before any work so a typo costs nothing."""
+"""Where output goes: one rule, checked before any work so a typo costs nothing.
+
+The rule: an output file's folder must exist; an output folder may be created
+(one level) only if its parent exists, so a typo never makes a tree of folders.
+Every text or bytes output is written by ``write_atomic``: whole or not at all,
+with the mode any ordinary file gets (``0666 & ~umask``), never a temporary left.
+"""
 
 from __future__ import annotations
 
@@ -9,23 +15,63 @@ from pathlib import Path
 from .errors import ArmsAnimationError
 
 
-def check_output_path(path: str | os.PathLike, suffix: str = ".c3d") -> Path:
+def check_output_path(path: str | os.PathLike, suffix: str = ".c3d", *,
+                      option: str | None = None) -> Path:
     """Refuse an output path whose directory is missing or not writable, or a wrong suffix."""
-    target = Path(path)
-    if target.suffix.lower() != suffix:
-        raise ArmsAnimationError(f"{target}: the output file name must end in {suffix}")
+    return check_output_file(path, (suffix,), option=option, absolute=False)
+
+
+def check_output_file(path: str | os.PathLike, suffixes: tuple[str, ...], *,
+                      option: str | None = None, absolute: bool = True) -> Path:
+    """``path`` as a file we may write, named with one of ``suffixes``; its folder must exist."""
+    target = Path(path).expanduser()
+    if absolute:
+        target = target.absolute()
+    if target.suffix.lower() not in suffixes:
+        raise ArmsAnimationError(f"{target}: the output file name must end in "
+                                 f"{' or '.join(suffixes)}", option=option)
     if target.is_dir():
-        raise ArmsAnimationError(f"{target}: is a directory; give a file name ending in {suffix}")
+        raise ArmsAnimationError(f"{target}: is a directory; give a file name ending in "
+                                 f"{suffixes[0]}", option=option)
     folder = target.parent if str(target.parent) else Path(".")
     if not folder.is_dir():
-        raise ArmsAnimationError(f"{target}: the output directory {folder} does not exist")
-    check_writable(folder, target)
+        raise ArmsAnimationError(f"{target}: the output directory {folder} does not exist",
+                                 option=option)
+    check_writable(folder, target, option=option)
     if target.exists() and not os.access(target, os.W_OK):
-        raise ArmsAnimationError(f"{target}: the existing file is not writable")
+        raise ArmsAnimationError(f"{target}: the existing file is not writable", option=option)
     return target
 
 
-def check_writable(folder: Path, target: str | os.PathLike) -> None:
+def check_output_dir(path: str | os.PathLike, *, option: str | None = None) -> Path:
+    """``path`` (absolute) as a folder we may write into: it exists, or its parent does.
+
+    The folder itself is made later (``make_output_dir``), after the work.
+    """
+    target = Path(path).expanduser().absolute()
+    if target.exists() and not target.is_dir():
+        raise ArmsAnimationError(f"{target}: exists and is not a directory", option=option)
+    existing = target if target.is_dir() else target.parent
+    if not existing.is_dir():
+        raise ArmsAnimationError(f"{target}: its parent directory {existing} does not exist",
+                                 option=option)
+    check_writable(existing, target, option=option)
+    return target
+
+
+def make_output_dir(path: str | os.PathLike, *, option: str | None = None) -> Path:
+    """The folder ``check_output_dir`` accepted, made if missing (never its parents)."""
+    target = check_output_dir(path, option=option)
+    try:
+        target.mkdir(exist_ok=True)
+    except OSError as error:
+        raise ArmsAnimationError(f"{target}: cannot create the output directory "
+                                 f"({error.strerror or error})", option=option) from None
+    return target
+
+
+def check_writable(folder: Path, target: str | os.PathLike, *,
+                   option: str | None = None) -> None:
     """Refuse a directory we cannot create files in; ``target`` is named in the message.
 
     A real probe: permission bits say nothing to root or on a read-only mount.
@@ -36,42 +82,40 @@ def check_writable(folder: Path, target: str | os.PathLike) -> None:
         os.unlink(probe)
     except OSError as error:
         raise ArmsAnimationError(
-            f"{target}: the output directory {folder} is not writable ({error.strerror})"
-        ) from None
+            f"{target}: the output directory {folder} is not writable ({error.strerror})",
+            option=option) from None
 
 
-def check_output_dir(path: str | os.PathLike, *, option: str | None = None) -> Path:
-    """``path`` (absolute) as a directory we may write into; it need not exist yet.
+def file_mode() -> int:
+    """The mode a new ordinary file gets here: ``0666`` less the umask."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
 
-    Missing directories are made later, by whoever writes; here the nearest
-    existing ancestor must be a directory we can create files in.
+
+def write_atomic(path: str | os.PathLike, data: str | bytes) -> Path:
+    """``data`` into ``path`` whole or not at all (an existing file is never damaged).
+
+    A temporary file beside the target, given the ordinary mode (``mkstemp``
+    makes 0600, which nobody else in a shared folder could read), then renamed.
+    Text is UTF-8 with the newlines as given.
     """
-    target = Path(path).expanduser().absolute()
-    probe = target
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise ArmsAnimationError(f"{target}: {probe} is not a directory", option=option)
+    target = Path(path)
+    folder = target.parent if str(target.parent) else Path(".")
+    payload = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+    temporary = None
     try:
-        check_writable(probe, target)
-    except ArmsAnimationError as error:
-        raise ArmsAnimationError(str(error), option=option) from None
-    return target
-
-
-def check_output_file(path: str | os.PathLike, suffixes: tuple[str, ...], *,
-                      option: str | None = None) -> Path:
-    """``path`` (absolute) as a file we may write, named with one of ``suffixes``.
-
-    Its directory need not exist yet (see ``check_output_dir``).
-    """
-    target = Path(path).expanduser().absolute()
-    if target.suffix.lower() not in suffixes:
-        raise ArmsAnimationError(f"{target}: the file name must end in {' or '.join(suffixes)}",
-                                 option=option)
-    if target.is_dir():
-        raise ArmsAnimationError(f"{target}: is a directory", option=option)
-    check_output_dir(target.parent, option=option)
-    if target.exists() and not os.access(target, os.W_OK):
-        raise ArmsAnimationError(f"{target}: the existing file is not writable", option=option)
+        handle, temporary = tempfile.mkstemp(prefix=".arms_", suffix=".tmp", dir=folder)
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(payload)
+        os.chmod(temporary, file_mode())
+        os.replace(temporary, target)
+    except OSError as error:
+        if temporary is not None:
+            Path(temporary).unlink(missing_ok=True)
+        if not folder.is_dir():
+            raise ArmsAnimationError(f"{target}: the output directory {folder} does not "
+                                     "exist") from None
+        raise ArmsAnimationError(f"{target}: could not write ({error.strerror or error})") \
+            from None
     return target

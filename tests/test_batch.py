@@ -104,7 +104,7 @@ def test_two_recordings_with_one_name_are_refused_before_any_work(tmp_path):
         (tmp_path / sub / "walk.c3d").write_bytes(b"\x02\x50")
     with pytest.raises(ArmsAnimationError, match="would both be written"):
         batch.run([str(tmp_path / "s*" / "walk.c3d")], tmp_path / "out", worker)
-    assert list((tmp_path / "out").iterdir()) == []
+    assert not (tmp_path / "out").exists()  # not even the folder is made
 
 
 def test_jobs_must_be_a_count(tmp_path):
