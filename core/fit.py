@@ -22,6 +22,7 @@ from .angles import anatomy
 from .errors import ArmsAnimationError
 from .filters import fill_gaps as _fill_gaps
 from .filters import lowpass as _lowpass
+from .joint_centres import unit
 from .model import positions
 from .pipeline import Animation
 from .skeleton import CHILDREN, INDEX, LABELS, NODES
@@ -75,7 +76,7 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
     if lowpass:
         work = _lowpass(work, lowpass, rate)
         if forward is not None:
-            forward = _unit(_lowpass(forward, lowpass, rate))
+            forward = unit(_lowpass(forward, lowpass, rate))
     subject = from_centres(work if static is None else static.positions)
     if static is not None:
         subject = Subject(subject.offsets, subject.lengths, spread(work, subject.lengths),
@@ -83,9 +84,7 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
     warnings += subject.warnings
     articulations, root = closed_form(work, subject.offsets, forward)
     if not np.isfinite(root).all(axis=1).any():
-        raise ArmsAnimationError(
-            f"{name}: no frame has three of the trunk's joint centres (BACK, LHJC, RHJC, NECK) "
-            f"that the fit starts from; the marker set gave {_given(measured)}", option="markers")
+        raise _nothing_fitted(name, measured)
     if refine:
         from .refine import refine as _refine
 
@@ -231,7 +230,7 @@ def _neck_cluster(centres, node_offsets, q_back, neck_at, forward) -> np.ndarray
     for source in reversed(sources):  # the thorax markers, where they exist, win
         local = quat.rotate(quat.conjugate(g[whole]), source[whole])
         local = local[np.isfinite(local).all(axis=1)]
-        typical = _unit(np.median(local, axis=0)) if len(local) else Y
+        typical = unit(np.median(local, axis=0)) if len(local) else Y
         usable = partial & np.isfinite(source).all(axis=1)
         stand_in[usable] = source[usable]
         stand_template[usable] = typical
@@ -256,9 +255,9 @@ def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign):
     one nearer to the last clearly bent frame's: so a knee straightened a few
     degrees past zero reads as negative flexion, not as a half-turn of the hip.
     """
-    rest, rest2 = _unit(child_offset), _unit(grand_offset)
+    rest, rest2 = unit(child_offset), unit(grand_offset)
     inverse = quat.conjugate(parent_turn)
-    aim = _unit(quat.rotate(inverse, child - joint))
+    aim = unit(quat.rotate(inverse, child - joint))
     swing = quat.arc(rest, aim)
     child_at = joint + np.linalg.norm(child_offset) * quat.rotate(parent_turn, aim)
     onward = quat.rotate(inverse, grand - child_at)
@@ -352,6 +351,22 @@ def error_report(measured, fitted, subject, centres, warnings, out_of_range, set
     }
 
 
+def _nothing_fitted(name: str, measured: np.ndarray) -> ArmsAnimationError:
+    """The refusal of a recording with no frame of the trunk the fit starts from, saying why."""
+    trunk = measured[:, [INDEX[node] for node in ("back", "left_hip", "right_hip", "neck")]]
+    whole = np.isfinite(trunk).all(axis=(1, 2))
+    apart = np.linalg.norm(trunk[whole] - trunk[whole, :1], axis=2) > 1e-9
+    if whole.any() and not apart.any():
+        return ArmsAnimationError(
+            f"{name}: no frame could be fitted: the trunk's joint centres (BACK, LHJC, RHJC, "
+            "NECK) are at one point in every frame (markers all at the origin: gaps written "
+            "as zeros?)")
+    return ArmsAnimationError(
+        f"{name}: no frame could be fitted: none has three of the trunk's joint centres (BACK, "
+        f"LHJC, RHJC, NECK) that the fit starts from; the marker set gave {_given(measured)}",
+        option="markers")
+
+
 def _given(measured: np.ndarray) -> str:
     given = [LABELS[i] for i in range(len(LABELS)) if np.isfinite(measured[:, i]).all(axis=1).any()]
     return ", ".join(given) if given else "none of the 15"
@@ -363,7 +378,3 @@ def _label(node: str) -> str:
 
 def _mm(metres: float) -> float:
     return round(float(metres) * 1000.0, 3)
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)

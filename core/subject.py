@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .anthropometry import DEFAULT_STATURE, offsets
+from .joint_centres import unit
 from .skeleton import INDEX, LABELS, NODES, PARENT_INDEX
 
 # The clusters: a root, the point its z axis aims at, and the left and right points of its x.
@@ -46,9 +47,9 @@ def body_frame(origin: np.ndarray, up: np.ndarray, left: np.ndarray,
                right: np.ndarray) -> np.ndarray:
     """Per-frame rotation ``(..., 3, 3)`` (columns x, y, z): z exact toward ``up``,
     x from ``left`` to ``right`` made orthogonal, y = z x x (forward)."""
-    z = _unit(up - origin)
+    z = unit(up - origin)
     x = right - left
-    x = _unit(x - np.sum(x * z, axis=-1, keepdims=True) * z)
+    x = unit(x - np.sum(x * z, axis=-1, keepdims=True) * z)
     return np.stack((x, np.cross(z, x), z), axis=-1)
 
 
@@ -115,7 +116,3 @@ def stature(table: np.ndarray) -> float:
         return DEFAULT_STATURE
     return float(np.clip(np.median(measured[usable] / reference[usable]) * DEFAULT_STATURE,
                          0.5, 2.75))
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
