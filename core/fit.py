@@ -301,9 +301,10 @@ def _out_of_range(articulations, rate, first_frame) -> dict:
         if limits.joint_range(node) is None or not CHILDREN[node]:
             continue
         rows = np.flatnonzero(np.isfinite(articulations[:, i]).all(axis=1))
-        bad = rows[limits.outside(node, articulations[rows, i])] if len(rows) else rows
+        out = limits.outside(node, articulations[rows, i], limits.FIT_TOLERANCE)
+        bad = rows[out] if len(rows) else rows
         if len(bad):
-            words = limits.violations(node, articulations[bad[:1], i])[0]
+            words = limits.violations(node, articulations[bad[:1], i], limits.FIT_TOLERANCE)[0]
             found[node] = {"frames": int(len(bad)), "first_frame": int(bad[0]) + first_frame,
                            "first": words}
     return found

@@ -26,6 +26,9 @@ from . import angles
 from . import quaternion as quat
 
 _TOLERANCE = 1e-6  # degrees: round-off on a key exactly at a limit is not a violation
+# A fit from millimetre positions has more round-off (a straight arm reads 1e-4 deg past 0):
+# half the messages' 0.1 deg, so nothing reported as a violation ever prints as within.
+FIT_TOLERANCE = 0.05
 
 
 @dataclass(frozen=True)
@@ -103,23 +106,26 @@ def _plane_limit(plane: np.ndarray, elevation: np.ndarray, spec: JointRange) -> 
     return limit
 
 
-def violations(node: str, q: np.ndarray) -> dict[int, str]:
-    """Which articulations of ``(n, 4)`` are out of range, and why; empty when all are within."""
-    found = _checks(node, np.atleast_2d(q))
+def violations(node: str, q: np.ndarray, tolerance: float = _TOLERANCE) -> dict[int, str]:
+    """Which articulations of ``(n, 4)`` are out of range, and why; empty when all are within.
+
+    ``tolerance`` (degrees) past a limit is not a violation: ``FIT_TOLERANCE`` for a fit.
+    """
+    found = _checks(node, np.atleast_2d(q), tolerance)
     if not found:
         return {}
     bad = np.flatnonzero(np.logical_or.reduce([mask for mask, _ in found]))
     return {int(i): "; ".join(say(i) for mask, say in found if mask[i]) for i in bad}
 
 
-def outside(node: str, q: np.ndarray) -> np.ndarray:
+def outside(node: str, q: np.ndarray, tolerance: float = _TOLERANCE) -> np.ndarray:
     """``(n,)`` True where an articulation is out of range: ``violations`` without the words."""
     q = np.atleast_2d(q)
-    found = _checks(node, q)
+    found = _checks(node, q, tolerance)
     return np.logical_or.reduce([m for m, _ in found]) if found else np.zeros(len(q), bool)
 
 
-def _checks(node: str, q: np.ndarray) -> list:
+def _checks(node: str, q: np.ndarray, tolerance: float = _TOLERANCE) -> list:
     """(mask, message for index i) for each way ``(n, 4)`` articulations leave the range."""
     spec = joint_range(node)
     if spec is None:
@@ -131,12 +137,12 @@ def _checks(node: str, q: np.ndarray) -> list:
         flexion, deviation = angles.hinge_bend(node, direction)
         low, high = spec.hinge
         found += [
-            (flexion > high + _TOLERANCE,
+            (flexion > high + tolerance,
              lambda i: f"{names[1]} {flexion[i]:.1f} deg exceeds {high:g}"),
-            (flexion < low - _TOLERANCE,
+            (flexion < low - tolerance,
              lambda i: f"{names[3]} {low - flexion[i]:.1f} deg (the joint does not bend "
                        f"backward; range {low:g} to {high:g})"),
-            (np.abs(deviation) > spec.deviation + _TOLERANCE,
+            (np.abs(deviation) > spec.deviation + tolerance,
              lambda i: f"sideways bend {abs(deviation[i]):.1f} deg exceeds "
                        f"{spec.deviation:g} (a hinge bends in one plane)"),
         ]
@@ -145,16 +151,24 @@ def _checks(node: str, q: np.ndarray) -> list:
         limit = _plane_limit(plane, elevation, spec)
         labels = np.array(names[:4])[np.round((plane % 360) / 90).astype(int) % 4]
         labels = np.where(np.abs(plane) > 135, names[2], labels)
-        found.append((elevation > limit + _TOLERANCE,
-                      lambda i: f"{labels[i]} {elevation[i]:.1f} deg exceeds {limit[i]:.0f}"))
+        found.append((elevation > limit + tolerance,
+                      lambda i: f"{labels[i]} {_exceeds(elevation[i], limit[i])}"))
     lateral, medial = spec.twist
     found += [
-        (twist > medial + _TOLERANCE,
+        (twist > medial + tolerance,
          lambda i: f"{names[4]} {twist[i]:.1f} deg exceeds {medial:g}"),
-        (twist < lateral - _TOLERANCE,
+        (twist < lateral - tolerance,
          lambda i: f"{names[5]} {-twist[i]:.1f} deg exceeds {-lateral:g}"),
     ]
     return found
+
+
+def _exceeds(value: float, limit: float) -> str:
+    """``20.9 deg exceeds 20.8``: both alike, with the digits that tell them apart."""
+    digits = 1
+    while digits < 3 and f"{value:.{digits}f}" == f"{limit:.{digits}f}":
+        digits += 1
+    return f"{value:.{digits}f} deg exceeds {limit:.{digits}f}"
 
 
 def clamp(node: str, q: np.ndarray) -> np.ndarray:

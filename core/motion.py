@@ -432,7 +432,7 @@ def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list
 
 
 def _out_of_range(joint: str, values: np.ndarray, where: str) -> list[str]:
-    problems = limits.violations(joint, values)
+    problems = limits.violations(joint, values, limits.FIT_TOLERANCE)  # measured: round-off
     if not problems:
         return []
     first = min(problems)
