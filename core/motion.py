@@ -41,6 +41,9 @@ class Track:
     frames: np.ndarray
     rotations: np.ndarray
     ease: str = "linear"
+    # Per key, None or (why it is out of range in the angles the file gave, its clamped
+    # rotation or None): a quaternion wraps past 180 deg, so it cannot say "flexion 200".
+    stated: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -265,11 +268,12 @@ def _track(joint: str, spec, frames: int, where: str, warnings: list[str]) -> Tr
     keys = spec.get("keys")
     if not isinstance(keys, list) or not keys:
         raise ArmsAnimationError(f"{where}: keys must be a non-empty list of key tables")
-    key_frames, rotations, degrees = [], [], []
+    key_frames, rotations, degrees, stated = [], [], [], []
     for number, key in enumerate(keys, start=1):
         at = f"{where} key {number}"
         frame, rotation, given = _key(joint, key, frames, at)
         degrees += given
+        stated.append(_stated(joint, key) if isinstance(key, dict) else None)
         if key_frames and frame <= key_frames[-1]:
             raise ArmsAnimationError(
                 f"{at}: frame {frame} is not after the previous key's frame {key_frames[-1]} "
@@ -282,7 +286,28 @@ def _track(joint: str, spec, frames: int, where: str, warnings: list[str]) -> Tr
         warnings.append(f"{where}: every angle lies within +-2 pi and some are fractions "
                         f"({', '.join(f'{d:g}' for d in degrees[:4])}): they look like radians, "
                         "but angles are in degrees")
-    return Track(np.array(key_frames, dtype=float), np.array(rotations), ease)
+    return Track(np.array(key_frames, dtype=float), np.array(rotations), ease,
+                 tuple(stated) if any(stated) else ())
+
+
+def _stated(joint: str, key: dict) -> tuple[str, np.ndarray | None] | None:
+    """A clinical key beyond its joint's range in the angles it gives (None: within, or no
+    clinical angles): a hinge's flexion against its range, any angle against +-180."""
+    values = {name: float(key[name]) for name in _ANATOMICAL_FIELDS if name in key}
+    spec = limits.joint_range(joint)
+    if spec is not None and spec.hinge is not None and "flexion" in values:
+        low, high = spec.hinge
+        flexion = values["flexion"]
+        limited = angles.articulation(joint, [min(max(flexion, low), high), 0.0, 0.0])
+        if flexion > high + 1e-6:
+            return f"flexion {flexion:.1f} deg exceeds {high:g}", limited
+        if flexion < low - 1e-6:
+            return (f"flexion {flexion:.1f} deg is below {low:g} (the joint does not bend "
+                    f"backward; range {low:g} to {high:g})"), limited
+    for name, value in values.items():
+        if abs(value) > 180:
+            return f"{name} {value:.1f} deg is beyond +-180", None
+    return None
 
 
 def _key(joint: str, key, frames: int, at: str) -> tuple[int, np.ndarray, list[float]]:
@@ -386,7 +411,8 @@ def retime(motion: Motion, fps: float | None = None, frames: int | None = None) 
                                   f"fps {new_fps:g}: the frame count it gives", option="fps")
     scale = (new_frames - 1) / (motion.frames - 1)
     tracks = {
-        joint: Track(1.0 + (track.frames - 1.0) * scale, track.rotations, track.ease)
+        joint: Track(1.0 + (track.frames - 1.0) * scale, track.rotations, track.ease,
+                     track.stated)
         for joint, track in motion.tracks.items()
     }
     root = motion.root and RootTrack(1.0 + (motion.root.frames - 1.0) * scale,
@@ -442,6 +468,12 @@ def _out_of_range(joint: str, values: np.ndarray, where: str) -> list[str]:
 
 def _limit_keys(joint: str, track: Track, where: str, clamp: bool, warnings: list[str]):
     problems = limits.violations(joint, track.rotations)
+    rotations = track.rotations.copy()
+    for index, stated in enumerate(track.stated):
+        if stated is not None:  # in the file's own words, and clamped in them
+            problems[index] = stated[0]
+            if stated[1] is not None:
+                rotations[index] = stated[1]
     for index, problem in sorted(problems.items()):
         at = f"{where} key {index + 1} (frame {track.frames[index]:g})"
         if not clamp:
@@ -450,7 +482,7 @@ def _limit_keys(joint: str, track: Track, where: str, clamp: bool, warnings: lis
                 option="clamp",
             )
         warnings.append(f"{at}: clamped to the anatomical range ({problem})")
-    return limits.clamp(joint, track.rotations) if problems else track.rotations
+    return limits.clamp(joint, rotations) if problems else track.rotations
 
 
 def _interpolate(key_frames: np.ndarray, keys: np.ndarray, times: np.ndarray,

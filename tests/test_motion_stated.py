@@ -1,0 +1,36 @@
+"""A clinical key beyond its joint's range is reported in the angles the file gave."""
+
+import pytest
+
+from arms_animation.core.angles import clinical_angles
+from arms_animation.core.errors import ArmsAnimationError
+from arms_animation.core.pipeline import build
+
+
+def motion(tmp_path, joint: str, angle: str, value: float):
+    path = tmp_path / "t.toml"
+    path.write_text(f"fps = 25\nframes = 5\n[joints.{joint}]\n"
+                    f"keys = [{{ frame = 1, {angle} = {value} }}]\n")
+    return path
+
+
+@pytest.mark.parametrize("value, words", [
+    (200, "flexion 200.0 deg exceeds 145"),
+    (370, "flexion 370.0 deg exceeds 145"),
+    (-10, "flexion -10.0 deg is below 0"),
+])
+def test_an_elbow_key_beyond_its_range_is_named_as_written(tmp_path, value, words):
+    with pytest.raises(ArmsAnimationError, match=words):
+        build(motion(tmp_path, "right_elbow", "flexion", value))
+
+
+def test_a_clamped_elbow_key_stops_at_the_limit_it_passed(tmp_path):
+    for value, limit in ((200, 145.0), (-10, 0.0)):
+        animation = build(motion(tmp_path, "right_elbow", "flexion", value), clamp=True)
+        assert clinical_angles(animation.articulations)["RElbowAngles"][0, 0] == \
+            pytest.approx(limit, abs=1e-6)
+
+
+def test_a_hip_key_beyond_180_is_named_as_written(tmp_path):
+    with pytest.raises(ArmsAnimationError, match="flexion 200.0 deg"):
+        build(motion(tmp_path, "left_hip", "flexion", 200))
