@@ -12,7 +12,7 @@ plane; knees and elbows as pure X hinges, signed. The result is an ordinary
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -53,6 +53,11 @@ def fit(recording, *, markers: str = "auto", static=None, marker_diameter: float
 
     centres = joint_centres(recording, markers, marker_diameter)
     static_centres = None if static is None else joint_centres(static, markers, marker_diameter)
+    if static_centres is not None and static_centres.marker_set != centres.marker_set:
+        centres = replace(centres, warnings=(*centres.warnings, (
+            f"the static trial {static.path} gives the marker set {static_centres.marker_set}, "
+            f"the recording {recording.path} {centres.marker_set}: the offsets taken from it may "
+            "not fit this recording")))
     options = {"markers": markers, "static": None if static is None else static.path,
                "marker_diameter": marker_diameter}
     return fit_centres(centres, recording.rate, first_frame=recording.first_frame,
