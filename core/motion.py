@@ -435,7 +435,7 @@ def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list
         where = f"{motion.source}: joints.{joint}"
         if motion.limits == "report" and not clamp:  # measured motion: told, never refused
             values = _interpolate(track.frames, track.rotations, times, track.ease)
-            warnings.extend(_out_of_range(joint, values, where))
+            warnings.extend(_out_of_range(joint, values, where, motion.first_frame))
             result[:, INDEX[joint]] = values
             continue
         keys = _limit_keys(joint, track, where, clamp, warnings)
@@ -457,13 +457,17 @@ def articulations(motion: Motion, clamp: bool = False) -> tuple[np.ndarray, list
     return result, warnings
 
 
-def _out_of_range(joint: str, values: np.ndarray, where: str) -> list[str]:
+def _out_of_range(joint: str, values: np.ndarray, where: str, first_frame: int = 1) -> list[str]:
+    """The warning of a measured motion's frames out of range, numbered as its recording's."""
     problems = limits.violations(joint, values, limits.FIT_TOLERANCE)  # measured: round-off
     if not problems:
         return []
     first = min(problems)
+    frame = f"frame {first + 1}"
+    if first_frame != 1:  # as the fit reported it, and as the C3D generate writes numbers it
+        frame = f"frame {first + first_frame} of the recording ({first + 1} of the motion)"
     return [f"{where}: {len(problems)} frame(s) outside the anatomical range, kept as measured "
-            f"(first: frame {first + 1}, {problems[first]})"]
+            f"(first: {frame}, {problems[first]})"]
 
 
 def _limit_keys(joint: str, track: Track, where: str, clamp: bool, warnings: list[str]):

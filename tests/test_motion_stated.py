@@ -34,3 +34,12 @@ def test_a_clamped_elbow_key_stops_at_the_limit_it_passed(tmp_path):
 def test_a_hip_key_beyond_180_is_named_as_written(tmp_path):
     with pytest.raises(ArmsAnimationError, match="flexion 200.0 deg"):
         build(motion(tmp_path, "left_hip", "flexion", 200))
+
+
+def test_a_measured_motion_names_its_frames_as_its_recording_does(tmp_path):
+    path = tmp_path / "m.toml"
+    path.write_text('fps = 25\nframes = 5\nlimits = "report"\nfirst_frame = 148\n'
+                    "[joints.right_elbow]\nkeys = [{ frame = 2, flexion = 0 }, "
+                    "{ frame = 3, flexion = -10 }, { frame = 4, flexion = 0 }]\n")
+    (warning,) = [w for w in build(path).warnings if "outside the anatomical range" in w]
+    assert "frame 150 of the recording" in warning
