@@ -251,19 +251,6 @@ def test_info_on_a_missing_file(tmp_path):
     assert result.returncode == 2 and result.stderr.startswith("error: ")
 
 
-def _writer_takes_angles() -> bool:
-    import inspect
-
-    from arms_animation.core.c3d import write_c3d
-
-    return "angles" in inspect.signature(write_c3d).parameters
-
-
-needs_angle_writer = pytest.mark.skipif(not _writer_takes_angles(),
-                                        reason="write_c3d(..., angles=) has not landed yet")
-
-
-@needs_angle_writer
 def test_generate_angles_writes_the_twelve_angle_points_after_the_centres(tmp_path):
     import ezc3d
 
@@ -282,7 +269,6 @@ def test_generate_angles_writes_the_twelve_angle_points_after_the_centres(tmp_pa
     assert np.allclose(elbow[0, [0, 62, 124]], [0, 135, 0], atol=0.01)
 
 
-@needs_angle_writer
 def test_anatomical_keys_come_back_in_the_angles_at_their_key_frames(tmp_path):
     from arms_animation.core.c3d import read_c3d
 
