@@ -54,7 +54,8 @@ def trial(path: str) -> Trial:
     else:
         from .fit import fit  # the heavy path, only for a recording without our angles
 
-        result = fit(recording)
+        with np.errstate(invalid="ignore", divide="ignore"):  # gaps are NaN, said in the table
+            result = fit(recording)
         animation = result.animation
         angles = clinical_angles(animation.articulations, up=recording.y_screen)
         if animation.valid is not None:
@@ -134,7 +135,7 @@ def foot_strikes(recording: Recording) -> dict[str, np.ndarray]:
 # --- the comparison ---------------------------------------------------------------------------
 
 def compare(a: Trial, b: Trial, *, frames_as_is: bool = False, cycles: bool = False) -> dict:
-    """The differences as plain data (what ``--json`` writes).
+    """The differences as plain data (what the command line writes as JSON).
 
     ``{"angles": {label: {"rms_deg": [x, y, z]}}, "positions": {LABEL: {"rmse_mm": e}}, ...}``;
     positions only when both files have joint centres in the same space; a

@@ -32,6 +32,7 @@ STRAIGHT = np.radians(2.0)  # below this bend a limb's plane is undefined (SPEC 
 BENT = np.radians(20.0)  # above it the hinge's side is plain: sets the twist's reference
 LIMBS = tuple((f"{s}_{a}", f"{s}_{b}", f"{s}_{c}") for s in ("left", "right")
               for a, b, c in (("hip", "knee", "ankle"), ("shoulder", "elbow", "wrist")))
+_NEWTON = 12  # steps from the bound: quadratic convergence, round-off long before 12
 _STAND_IN = 0.01  # weight of the stand-in direction: it settles only what the points leave open
 LIMB_JOINTS = tuple(n for limb in LIMBS for n in limb)  # the 12 of the error targets
 
@@ -152,21 +153,55 @@ def rigid_fit(template: np.ndarray, measured: np.ndarray, weights: np.ndarray | 
         ct = np.einsum("fk,fki->fi", w, t) / total
         cm = np.einsum("fk,fki->fi", w, m) / total
         t, m = t - ct[:, None], m - cm[:, None]
-    s = np.einsum("fk,fka,fkb->fab", w, t, m)
-    sxx, sxy, sxz = s[:, 0, 0], s[:, 0, 1], s[:, 0, 2]
-    syx, syy, syz = s[:, 1, 0], s[:, 1, 1], s[:, 1, 2]
-    szx, szy, szz = s[:, 2, 0], s[:, 2, 1], s[:, 2, 2]
-    n = np.stack((
-        np.stack((sxx + syy + szz, syz - szy, szx - sxz, sxy - syx), -1),
-        np.stack((syz - szy, sxx - syy - szz, sxy + syx, szx + sxz), -1),
-        np.stack((szx - sxz, sxy + syx, syy - sxx - szz, syz + szy), -1),
-        np.stack((sxy - syx, szx + sxz, syz + szy, szz - sxx - syy), -1)), axis=-2)
-    q = np.linalg.eigh(n)[1][..., -1]
+    s = (t * w[..., None]).transpose(0, 2, 1) @ m  # cross-covariance sum_k w t m^T
+    (sxx, sxy, sxz), (syx, syy, syz), (szx, szy, szz) = np.moveaxis(s, (1, 2), (0, 1))
+    n = np.empty((len(s), 4, 4))
+    n[:, 0, 0], n[:, 1, 1] = sxx + syy + szz, sxx - syy - szz
+    n[:, 2, 2], n[:, 3, 3] = syy - sxx - szz, szz - sxx - syy
+    n[:, 0, 1] = n[:, 1, 0] = syz - szy
+    n[:, 0, 2] = n[:, 2, 0] = szx - sxz
+    n[:, 0, 3] = n[:, 3, 0] = sxy - syx
+    n[:, 1, 2] = n[:, 2, 1] = sxy + syx
+    n[:, 1, 3] = n[:, 3, 1] = szx + sxz
+    n[:, 2, 3] = n[:, 3, 2] = syz + szy
+    bound = 0.5 * np.sum(w * (np.sum(t * t, axis=2) + np.sum(m * m, axis=2)), axis=1)
+    q = _largest_eigenvector(n, bound)
     q = np.where(q[:, :1] < 0, -q, q)
     enough = np.count_nonzero(w > 0, axis=1) >= (3 if centred else 2)
     q[~enough] = np.nan
     shift = cm - quat.rotate(q, ct) if centred else np.zeros((len(q), 3))
     return q, shift
+
+
+def _largest_eigenvector(n: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """The unit eigenvector of the largest eigenvalue of symmetric traceless ``(f, 4, 4)``.
+
+    Theobald's QCP idea (2005): Newton on the characteristic polynomial from an
+    upper bound of the eigenvalue, then a column of the adjugate of N - lambda I
+    (by Cayley-Hamilton); all elementwise, several times faster than ``eigh``'s
+    LAPACK call per matrix, and equal to it to round-off.
+    """
+    n2 = n @ n
+    p2 = np.einsum("fii->f", n2)
+    p3 = np.einsum("fij,fji->f", n2, n)
+    p4 = np.einsum("fij,fij->f", n2, n2)
+    c2, c1, c0 = -p2 / 2, -p3 / 3, (p2 * p2 - 2 * p4) / 8
+    lam = bound
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for _ in range(_NEWTON):
+            value = ((lam * lam + c2) * lam + c1) * lam + c0
+            slope = (4 * lam * lam + 2 * c2) * lam + c1
+            lam = lam - np.where(slope != 0, value / slope, 0.0)
+        a = n - lam[:, None, None] * np.eye(4)
+        a2 = a @ a
+        a3 = a2 @ a
+        t1, t2, t3 = (np.einsum("fii->f", x) for x in (a, a2, a3))
+        e2, e3 = (t1 * t1 - t2) / 2, (t1**3 - 3 * t1 * t2 + 2 * t3) / 6
+        adjugate = -(a3 - t1[:, None, None] * a2 + e2[:, None, None] * a
+                     - e3[:, None, None] * np.eye(4))
+        column = np.argmax(np.einsum("fij,fij->fj", adjugate, adjugate), axis=1)
+        q = np.take_along_axis(adjugate, column[:, None, None], 2)[..., 0]
+        return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
 def _neck_cluster(centres, node_offsets, q_back, neck_at, forward) -> np.ndarray:

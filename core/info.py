@@ -7,7 +7,6 @@ file's own units for its type (markers in POINT:UNITS, angles in degrees ...).
 from __future__ import annotations
 
 import os
-import textwrap
 from dataclasses import dataclass
 from fnmatch import fnmatchcase
 
@@ -65,14 +64,14 @@ def summarise(rec: Recording, pattern: str | None = None) -> C3DSummary:
     xyz = rec.points[:, chosen]
     scale = np.array([_PER_METRE[rec.point_units] if rec.types[k] == "marker" else 1.0
                       for k in chosen])
-    valid = np.isfinite(xyz).all(axis=2)  # (frames, chosen)
-    lo = np.where(valid[..., None], xyz, np.inf).min(axis=0, initial=np.inf) * scale[:, None]
-    hi = np.where(valid[..., None], xyz, -np.inf).max(axis=0, initial=-np.inf) * scale[:, None]
-    counts = valid.sum(axis=0)
+    valid = np.isfinite(xyz[:, :, 0] + xyz[:, :, 1] + xyz[:, :, 2])  # all three finite
+    only = np.where(valid[..., None], xyz, np.nan)
+    lo = np.fmin.reduce(only, axis=0, initial=np.nan) * scale[:, None]  # NaN: none valid
+    hi = np.fmax.reduce(only, axis=0, initial=np.nan) * scale[:, None]
+    counts, lo, hi = valid.sum(axis=0).tolist(), lo.tolist(), hi.tolist()
     points = tuple(
-        PointSummary(rec.labels[k], rec.descriptions[k], rec.types[k], rec.units[k], int(n),
-                     tuple(map(float, lo[i])) if n else None,
-                     tuple(map(float, hi[i])) if n else None)
+        PointSummary(rec.labels[k], rec.descriptions[k], rec.types[k], rec.units[k], n,
+                     tuple(lo[i]) if n else None, tuple(hi[i]) if n else None)
         for i, (k, n) in enumerate(zip(chosen, counts, strict=True)))
     return C3DSummary(rec.path, rec.frames, rec.first_frame, rec.rate, rec.point_units, points,
                       len(rec.labels), rec.analog_labels, rec.analog_units, rec.analog_rate,
@@ -85,7 +84,7 @@ def read_summary(path: str | os.PathLike, pattern: str | None = None) -> C3DSumm
 
 
 def summary_json(s: C3DSummary) -> dict:
-    """The object ``info --json`` prints (issue 6, point 4)."""
+    """The object the command line prints as JSON (issue 6, point 4)."""
     return {
         "file": s.path, "frames": s.frames, "first_frame": s.first_frame, "rate": s.rate,
         "units": s.units,
@@ -120,7 +119,8 @@ def format_summary(s: C3DSummary) -> str:
     """Header lines, then per point type a table of coordinate ranges in its own units."""
     last = s.first_frame + s.frames - 1
     kinds = [t for t in TYPES if any(p.type == t for p in s.points)]
-    counts = ", ".join(f"{sum(p.type == t for p in s.points)} {_PLURAL[t]}" for t in kinds)
+    counts = ", ".join(f"{n} {t if n == 1 else _PLURAL[t]}"
+                       for t in kinds for n in [sum(p.type == t for p in s.points)])
     shown = "" if len(s.points) == s.total_points else f" of {s.total_points}"
     channels = len(s.analog_labels)
     lines = [
@@ -138,8 +138,13 @@ def format_summary(s: C3DSummary) -> str:
                   "valid samples only)"]
         lines += _table(group)
     if channels:
-        names = ", ".join(f"{lab} ({u})" if u else lab
-                          for lab, u in zip(s.analog_labels, s.analog_units, strict=True))
-        lines += ["", *textwrap.wrap(f"analog channels: {names}", 100,
-                                     subsequent_indent="  ")]
+        lines.append("")
+        line = "analog channels:"
+        for lab, unit in zip(s.analog_labels, s.analog_units, strict=True):
+            item = f"{lab} ({unit})" if unit else lab
+            if len(line) + len(item) + 2 > 100:  # wrapped between channels, never inside one
+                lines.append(line + ",")
+                line = " "
+            line += (" " if line.endswith(":") or line == " " else ", ") + item
+        lines.append(line)
     return "\n".join(lines)

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import limits
+from . import motion as motions
 from . import quaternion as quat
 from .anthropometry import check_stature
 from .anthropometry import offsets as stature_offsets
@@ -90,9 +91,10 @@ def to_toml(animation: Animation, tolerance: float = 0.0,
                                  option="motion_tolerance")
     times = np.arange(1, animation.frames + 1, dtype=float)
     warnings: list[str] = []
-    lines = [f"name = {_string(animation.name.strip() or 'motion')}",
-             "description = " + _string("keys at every frame" if tolerance == 0 else
-                                        f"keys thinned to {tolerance:g} deg"),
+    keys = "keys at every frame" if tolerance == 0 else f"keys thinned to {tolerance:g} deg"
+    source = f"fitted to {Path(animation.name).name}, " if animation.root is not None else ""
+    lines = [f"name = {_string(_name(animation.name))}",
+             f"description = {_string(source + keys)}",
              f"fps = {animation.fps!r}", f"frames = {animation.frames}"]
     stature = _stature(animation.stature)
     if stature is not None:
@@ -114,14 +116,26 @@ def to_toml(animation: Animation, tolerance: float = 0.0,
         joints += [f"  {{ frame = {int(t)}, quaternion = [{', '.join(f'{v:.12g}' for v in q)}] }},"
                    for t, q in zip(keys_t[keep], quat.same_hemisphere(keys_q[keep]), strict=True)]
         joints.append("]")
-    if out_of_range:
-        lines.append('limits = "report"  # measured motion: out-of-range frames warn, never refuse')
     if animation.root is not None or _own_offsets(animation, stature):
         lines += ["", "[offsets]  # each node from its parent, metres"]
         lines += [f"{node} = {_vector(animation.offsets[i])}" for i, node in enumerate(NODES)]
     if animation.root is not None:
         lines += _root_lines(times, animation.root, tolerance, root_tolerance, warnings)
-    return "\n".join(lines + joints) + "\n", warnings
+    text = "\n".join(lines + joints) + "\n"
+    if out_of_range or (tolerance > 0 and _refused(text)):  # thinning may cross a limit
+        lines.insert(4, 'limits = "report"  # measured motion: out-of-range frames warn, '
+                        'never refuse')
+        text = "\n".join(lines + joints) + "\n"
+    return text, warnings
+
+
+def _refused(text: str) -> bool:
+    """Whether ``generate`` would refuse these keys for leaving the anatomical range."""
+    try:
+        motions.articulations(motions.parse(text))
+    except ArmsAnimationError:
+        return True
+    return False
 
 
 def save(animation: Animation, path: str | os.PathLike, tolerance: float = 0.0,
@@ -155,6 +169,13 @@ def _root_lines(times: np.ndarray, root: np.ndarray, tolerance: float, root_tole
     lines += [f"  {{ frame = {int(t)}, position = {_vector(p)} }},"
               for t, p in zip(keys_t[keep], keys_p[keep], strict=True)]
     return lines + ["]"]
+
+
+def _name(name: str) -> str:
+    """A fitted recording's name is its path: the motion is named by the file's stem."""
+    if "/" in name or "\\" in name or name.lower().endswith(".c3d"):
+        name = Path(name.replace("\\", "/")).stem
+    return name.strip() or "motion"
 
 
 def _stature(value: float) -> float | None:
