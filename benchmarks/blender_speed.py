@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import platform
 import tempfile
+import time
 from pathlib import Path
 
 import bpy
@@ -111,7 +112,7 @@ def import_speed(folder: str) -> None:
     pig = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
     if pig.exists():
         for show in (False, True):
-            seconds = best(lambda s=show: _import(pig, s), 3)
+            seconds = _import(pig, show)
             target = 2.0 if show else 0.5
             print(f"import {pig.name} (315 frames, 193 points), markers "
                   f"{'shown' if show else 'not shown'}: {seconds:.2f} s (target < {target:g} s: "
@@ -123,18 +124,25 @@ def import_speed(folder: str) -> None:
     long = pipeline.build("lifting", frames=60_000)
     path = os.path.join(folder, "centres.c3d")
     write_c3d(path, long.positions, long.fps)
-    seconds = best(lambda: _import(path, False), 2)
+    seconds = _import(path, False, 2)
     core = best(lambda: fit(read_c3d(path)), 2)  # the baseline: arms-animation fit's work
     print(f"import of a 60,000-frame recording of joint centres: {seconds:.2f} s "
           f"(target < 3 s: {verdict(seconds < 3)}); of which reading and fitting (the core, "
           f"as arms-animation fit) {core:.2f} s, Blender {seconds - core:.2f} s")
 
 
-def _import(path, show_markers: bool) -> None:
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    result = bpy.ops.arms_animation.import_recording(filepath=str(path),
-                                                      show_markers=show_markers)
-    assert result == {"FINISHED"}, result
+def _import(path, show_markers: bool, repeats: int = 3) -> float:
+    """Seconds of the fastest of ``repeats`` imports, each into a fresh empty scene (the reset
+    and the freeing of the last import's data not timed)."""
+    times = []
+    for _ in range(repeats):
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        start = time.perf_counter()
+        result = bpy.ops.arms_animation.import_recording(filepath=str(path),
+                                                          show_markers=show_markers)
+        times.append(time.perf_counter() - start)
+        assert result == {"FINISHED"}, result
+    return min(times)
 
 
 if __name__ == "__main__":
