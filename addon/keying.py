@@ -10,8 +10,9 @@ head on the measured root, so the armature object keeps the identity
 transform and world coordinates are the lab's. Where the fit left a joint out
 (NaN), its bone *holds* the pose of the nearest frame before it (or after it,
 before the first valid frame): keys must be numbers, and a held bone is
-easier to read than one snapping to the neutral pose; the fit's report and
-the exported file still say which frames were left out.
+easier to read than one snapping to the neutral pose. The fit's report (and
+``arms-animation fit``'s file) say which frames were left out; a C3D exported
+from Blender holds the held positions as Blender shows them.
 """
 
 from __future__ import annotations

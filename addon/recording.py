@@ -21,7 +21,6 @@ from pathlib import Path
 import bpy
 import numpy as np
 
-from ..core.model import positions
 from ..core.pipeline import Animation
 from . import compat
 from .armature import (
@@ -34,7 +33,7 @@ from .armature import (
 )
 from .export import SCREEN_KEY, sample_positions
 from .figure import build_figure
-from .keying import held_articulations, hold, key_animation, set_scene_timing, write_keys
+from .keying import key_animation, set_scene_timing, write_keys
 from .stage import build_stage
 
 REPORT_KEY = "arms_animation_report"  # custom property on the model: the fit's report, JSON
@@ -105,12 +104,6 @@ def _plain(value):
     if isinstance(value, np.generic):
         return value.item()
     return str(value)
-
-
-def fitted_positions(animation: Animation) -> np.ndarray:
-    """(F, 15, 3) where the keyed bones put their heads (armature space): gaps held."""
-    root = None if animation.root is None else hold(animation.root)
-    return positions(held_articulations(animation.articulations), animation.offsets, root)
 
 
 def add_markers(model: bpy.types.Object, labels, types, points: np.ndarray,
