@@ -233,6 +233,10 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             show_markers=self.show_markers, z_up=self.z_up)
         for warning in result.report.get("warnings", ()):
             self.report({"WARNING"}, warning)
+        vertical = result.animation.screen[1]
+        if self.z_up and vertical.upper() != "+Y":
+            self.report({"WARNING"}, f"the lab's vertical is {vertical} (POINT:Y_SCREEN), "
+                                     "not +Y: nothing turned")
         rmse = result.report.get("rmse_mm")
         error = f", RMSE {rmse:.1f} mm" if isinstance(rmse, (int, float)) else ""
         self.report({"INFO"}, f"{path}: {result.animation.frames} frames at "
