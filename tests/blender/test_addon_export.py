@@ -124,3 +124,19 @@ def test_a_bezier_key_made_in_blender_reaches_the_file(model, tmp_path):
     wrist = NODES.index("right_wrist")
     assert np.abs(expected[50:69, wrist] - linear[50:69, wrist]).max() > 1.0  # millimetres
     assert np.abs(ours - expected).max() < 1e-2
+
+
+def test_a_driver_reaches_the_file(model, tmp_path):
+    """A driver on the right elbow overrides its keys: the file follows the driver."""
+    bpy.ops.arms_animation.animate(motion="BENDING")
+    scene = bpy.context.scene
+    keyed = _export(tmp_path, "keyed")
+    bone = model.pose.bones["right_elbow"]
+    for channel, value in enumerate(("1.0", "0.0", "0.0", "0.0")):  # the elbow held straight
+        driver = bone.driver_add("rotation_quaternion", channel).driver
+        driver.type, driver.expression = "SCRIPTED", value
+    driven = _export(tmp_path, "driven")
+    expected = _heads_by_frame_set(scene, model)
+    wrist = NODES.index("right_wrist")
+    assert np.abs(keyed[:, wrist] - expected[:, wrist]).max() > 100  # millimetres
+    assert np.abs(driven - expected).max() < 1e-2
