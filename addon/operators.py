@@ -163,9 +163,24 @@ class ARMS_ANIMATION_OT_render(_Guarded, bpy.types.Operator):
 
     def run(self, context):
         from .render import render_output
+        from .stage import reframe
 
+        reframe(context.scene, context.scene.arms_animation.view)
         path = render_output(context.scene, self.animation, self.quick)
         self.report({"INFO"}, f"rendered to {path}")
+        return {"FINISHED"}
+
+
+class ARMS_ANIMATION_OT_aim_camera(_Guarded, bpy.types.Operator):
+    """Aim the add-on's camera at the figure from the panel's view"""
+
+    bl_idname = "arms_animation.aim_camera"
+    bl_label = "Aim Camera"
+
+    def run(self, context):
+        from .stage import reframe
+
+        reframe(context.scene, context.scene.arms_animation.view)
         return {"FINISHED"}
 
 
@@ -293,6 +308,7 @@ CLASSES = (
     ARMS_ANIMATION_OT_animate,
     ARMS_ANIMATION_OT_export_c3d,
     ARMS_ANIMATION_OT_render,
+    ARMS_ANIMATION_OT_aim_camera,
     ARMS_ANIMATION_OT_import_recording,
     ARMS_ANIMATION_OT_side_by_side,
 )

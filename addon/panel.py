@@ -42,7 +42,9 @@ class VIEW3D_PT_arms_animation(bpy.types.Panel):
 
         box = layout.box()
         box.enabled = model is not None
-        box.prop(settings, "view")
+        row = box.row(align=True)
+        row.prop(settings, "view")
+        row.operator("arms_animation.aim_camera", text="", icon="CAMERA_DATA")
         box.prop(settings, "quick")
         row = box.row(align=True)
         still = row.operator("arms_animation.render", text="Render Frame", icon="RENDER_STILL")

@@ -41,17 +41,13 @@ def quick_property() -> BoolProperty:
                                     "(seconds); off: the scene's own engine and resolution")
 
 
-def _aim_camera(settings, context) -> None:
-    from .stage import reframe
-
-    reframe(context.scene, settings.view)
-
-
 class ArmsAnimationSettings(bpy.types.PropertyGroup):
     stature: stature_property()
     motion: motion_property()
     filepath: filepath_property()
     clamp: clamp_property()
-    view: EnumProperty(name="View", items=VIEW_ITEMS, default=DEFAULT_VIEW, update=_aim_camera,
-                       description="Where the add-on's camera looks from")
+    # No update= callback: under the bpy 4.2 module one segfaults the interpreter at exit.
+    # Aim Camera applies the view; renders from the panel use it.
+    view: EnumProperty(name="View", items=VIEW_ITEMS, default=DEFAULT_VIEW,
+                       description="Where the add-on's camera looks from (Aim Camera applies it)")
     quick: quick_property()

@@ -70,6 +70,7 @@ def test_the_startup_scene_keeps_its_objects_and_the_camera_sees_the_figure(star
     assert scene.camera.name.startswith("Arms Animation")
     for view in VIEWS:
         scene.arms_animation.view = view
+        assert bpy.ops.arms_animation.aim_camera() == {"FINISHED"}
         for frame in (1, 67, 125):
             scene.frame_set(frame)
             assert first_hits(scene, joints(scene, model)) == {FIGURE_NAME}, (view, frame)
@@ -145,3 +146,15 @@ def load_png(path) -> np.ndarray:
     finally:
         bpy.data.images.remove(image)
     return pixels.reshape(height, width, 4)[::-1]
+
+
+def test_aim_camera_moves_the_camera_to_the_panels_view(startup):
+    scene = startup
+    bpy.ops.arms_animation.create_model(stature=1.75)
+    seen = {}
+    for view in ("front", "side", "top"):
+        scene.arms_animation.view = view
+        assert bpy.ops.arms_animation.aim_camera() == {"FINISHED"}
+        seen[view] = tuple(round(v, 3) for v in scene.camera.matrix_world.col[2][:3])
+    assert len(set(seen.values())) == 3  # three different looking directions
+    assert seen["top"][2] > 0.9  # from above, the camera's backward axis points up
