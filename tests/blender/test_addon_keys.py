@@ -7,6 +7,8 @@ import pytest
 
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 
+from ui_stub import drawn  # noqa: E402
+
 from arms_animation.addon import compat  # noqa: E402
 from arms_animation.addon.armature import STATURE_KEY, find_model  # noqa: E402
 from arms_animation.addon.export import sample_positions  # noqa: E402
@@ -102,10 +104,8 @@ def test_register_twice_after_unregister(scene):
 
     def export_entries() -> int:
         """How many times File > Export, as Blender draws it, offers the add-on's exporter."""
-        log: list = []
-        menu = type("Menu", (), {"layout": _Layout(log, strict=False)})()
-        bpy.types.TOPBAR_MT_file_export.draw(menu, bpy.context)
-        return log.count("arms_animation.export_c3d")
+        return drawn(bpy.types.TOPBAR_MT_file_export, strict=False).count(
+            "arms_animation.export_c3d")
 
     assert export_entries() == 1
     arms_animation.unregister()
@@ -130,25 +130,6 @@ def test_a_users_own_action_is_left_alone(model):
     assert len(bpy.data.actions) == 2
 
 
-class _Layout:
-    """Stands in for a UILayout: checks every property and operator the panel names."""
-
-    def __init__(self, log: list, strict: bool = True) -> None:
-        self.log, self.strict = log, strict
-
-    def __getattr__(self, name):
-        return lambda *args, **kwargs: self
-
-    def prop(self, data, name, **kwargs):
-        assert not self.strict or name in data.bl_rna.properties, name
-        self.log.append(name)
-
-    def operator(self, idname, **kwargs):
-        module, name = idname.split(".")
-        assert not self.strict or hasattr(getattr(bpy.ops, module), name), idname
-        self.log.append(idname)
-        return type("Options", (), {})()
-
 
 @pytest.mark.parametrize("motion", ["BENDING", "FILE"])
 def test_the_panel_draws_every_setting_and_button(model, motion):
@@ -156,8 +137,7 @@ def test_the_panel_draws_every_setting_and_button(model, motion):
 
     scene = bpy.context.scene
     scene.arms_animation.motion = motion
-    log: list = []
-    VIEW3D_PT_arms_animation.draw(type("Panel", (), {"layout": _Layout(log)})(), bpy.context)
+    log = drawn(VIEW3D_PT_arms_animation)
     expected = {"stature", "motion", "clamp", "view", "quick", "arms_animation.create_model",
                 "arms_animation.animate", "arms_animation.export_c3d", "arms_animation.render"}
     assert expected <= set(log)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +10,8 @@ import pytest
 
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 ezc3d = pytest.importorskip("ezc3d")
+
+from ui_stub import drawn  # noqa: E402
 
 from arms_animation.addon.armature import find_models, rest_heads  # noqa: E402
 from arms_animation.addon.export import sample_positions  # noqa: E402
@@ -26,8 +27,6 @@ from arms_animation.core.skeleton import NODES  # noqa: E402
 
 SAMPLES = Path(__file__).resolve().parents[2].parent / "shared" / "samples"
 PIG = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
-HAVE_FIT = importlib.util.find_spec("arms_animation.core.fit") is not None
-needs_fit = pytest.mark.skipif(not HAVE_FIT, reason="core.fit has not landed")
 needs_pig = pytest.mark.skipif(not PIG.exists(), reason=f"sample {PIG.name} is absent")
 
 
@@ -121,7 +120,6 @@ def test_side_by_side_needs_both_models(scene):
         bpy.ops.arms_animation.side_by_side()
 
 
-@needs_fit
 def test_a_file_that_is_not_c3d_is_one_line_and_changes_nothing(scene, tmp_path):
     path = tmp_path / "notes.c3d"
     path.write_text("not a C3D file\n")
@@ -132,7 +130,6 @@ def test_a_file_that_is_not_c3d_is_one_line_and_changes_nothing(scene, tmp_path)
     assert find_models(scene) == [] and len(bpy.data.objects) == 0
 
 
-@needs_fit
 @needs_pig
 def test_an_imported_recording_matches_the_fit(scene, tmp_path):
     import json
@@ -180,7 +177,6 @@ def _y_up_file(tmp_path) -> tuple[Path, np.ndarray]:
     return path, lab
 
 
-@needs_fit
 def test_a_file_of_our_own_labels_comes_back_as_written(scene, tmp_path):
     path, lab = _y_up_file(tmp_path)
     assert bpy.ops.arms_animation.import_recording(filepath=str(path)) == {"FINISHED"}
@@ -197,7 +193,6 @@ def test_a_file_of_our_own_labels_comes_back_as_written(scene, tmp_path):
     assert np.abs(points - lab).max() < 1e-6
 
 
-@needs_fit
 def test_a_y_up_lab_turns_z_up_on_request(scene, tmp_path):
     path, lab = _y_up_file(tmp_path)
     result = bpy.ops.arms_animation.import_recording(filepath=str(path), z_up=True,
@@ -212,24 +207,6 @@ def test_a_y_up_lab_turns_z_up_on_request(scene, tmp_path):
                        atol=1e-6)
 
 
-class _Layout:
-    """Stands in for a UILayout: keeps every label, checks every operator the panel names."""
-
-    def __init__(self, log: list) -> None:
-        self.log = log
-
-    def __getattr__(self, name):
-        return lambda *args, **kwargs: self
-
-    def label(self, text="", **kwargs):
-        self.log.append(text)
-
-    def operator(self, idname, **kwargs):
-        module, name = idname.split(".")
-        assert hasattr(getattr(bpy.ops, module), name), idname
-        self.log.append(idname)
-        return type("Options", (), {})()
-
 
 def test_the_panel_shows_the_error_of_each_joint(scene):
     from arms_animation.addon.panel import VIEW3D_PT_arms_animation
@@ -238,8 +215,7 @@ def test_the_panel_shows_the_error_of_each_joint(scene):
               "joints": {"LKJC": {"rmse_mm": 3.21, "max_mm": 9.5},
                          "HEAD": {"rmse_mm": None, "max_mm": None}}}
     add_recording_model(scene, walking(), report, "walking", "/lab/walking.c3d")
-    log: list = []
-    VIEW3D_PT_arms_animation.draw(type("Panel", (), {"layout": _Layout(log)})(), bpy.context)
+    log = drawn(VIEW3D_PT_arms_animation)
     assert {"arms_animation.import_recording", "arms_animation.side_by_side"} <= set(log)
     assert "Fit of walking.c3d" in log
     assert "RMSE: 4.9 mm (limb joints)" in log and "Frames fitted: 120 of 125" in log
@@ -248,16 +224,16 @@ def test_the_panel_shows_the_error_of_each_joint(scene):
 
 def test_file_import_offers_the_recording_once(scene):
     import arms_animation
-    from arms_animation.addon.operators import menu_import
+    def entries() -> int:
+        """How many times File > Import, as Blender draws it, offers the add-on's importer."""
+        return drawn(bpy.types.TOPBAR_MT_file_import, strict=False).count(
+            "arms_animation.import_recording")
 
-    def import_menu():
-        return bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()
-
-    assert import_menu().count(menu_import) == 1
+    assert entries() == 1
     arms_animation.unregister()
-    assert menu_import not in import_menu()
+    assert entries() == 0
     arms_animation.register()
-    assert import_menu().count(menu_import) == 1
+    assert entries() == 1
 
 
 def test_a_bad_setting_is_one_line_naming_the_setting(scene, tmp_path):
@@ -270,7 +246,6 @@ def test_a_bad_setting_is_one_line_naming_the_setting(scene, tmp_path):
     assert find_models(scene) == []
 
 
-@needs_fit
 def test_a_gap_in_a_recording_holds_the_bones_and_the_rest_matches(scene, tmp_path):
     from arms_animation.core.c3d import write_c3d
 
