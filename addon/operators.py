@@ -163,9 +163,24 @@ class ARMS_ANIMATION_OT_render(_Guarded, bpy.types.Operator):
 
     def run(self, context):
         from .render import render_output
+        from .stage import reframe
 
+        reframe(context.scene, context.scene.arms_animation.view)
         path = render_output(context.scene, self.animation, self.quick)
         self.report({"INFO"}, f"rendered to {path}")
+        return {"FINISHED"}
+
+
+class ARMS_ANIMATION_OT_aim_camera(_Guarded, bpy.types.Operator):
+    """Aim the add-on's camera at the figure from the panel's view"""
+
+    bl_idname = "arms_animation.aim_camera"
+    bl_label = "Aim Camera"
+
+    def run(self, context):
+        from .stage import reframe
+
+        reframe(context.scene, context.scene.arms_animation.view)
         return {"FINISHED"}
 
 
@@ -233,6 +248,10 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             show_markers=self.show_markers, z_up=self.z_up)
         for warning in result.report.get("warnings", ()):
             self.report({"WARNING"}, warning)
+        vertical = result.animation.screen[1]
+        if self.z_up and vertical.upper() != "+Y":
+            self.report({"WARNING"}, f"the lab's vertical is {vertical} (POINT:Y_SCREEN), "
+                                     "not +Y: nothing turned")
         rmse = result.report.get("rmse_mm")
         error = f", RMSE {rmse:.1f} mm" if isinstance(rmse, (int, float)) else ""
         self.report({"INFO"}, f"{path}: {result.animation.frames} frames at "
@@ -289,6 +308,7 @@ CLASSES = (
     ARMS_ANIMATION_OT_animate,
     ARMS_ANIMATION_OT_export_c3d,
     ARMS_ANIMATION_OT_render,
+    ARMS_ANIMATION_OT_aim_camera,
     ARMS_ANIMATION_OT_import_recording,
     ARMS_ANIMATION_OT_side_by_side,
 )
