@@ -94,6 +94,9 @@ def resolve(name_or_path: str | Path) -> Path:
 def load(name_or_path: str | Path) -> Motion:
     """A built-in name (``bending``, ``lifting``, any case) or the path of a motion file."""
     path = resolve(name_or_path)
+    if path.exists() and not path.is_file() and not path.is_dir():  # reading a FIFO would hang
+        raise ArmsAnimationError(f"{path}: is not a regular file (a pipe or a device), not a "
+                                 "motion file")
     try:
         data = path.read_bytes()
     except IsADirectoryError:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .anthropometry import DEFAULT_STATURE, offsets
+from .anthropometry import DEFAULT_STATURE, MAX_STATURE, MIN_STATURE, offsets
 from .joint_centres import unit
 from .skeleton import INDEX, LABELS, NODES, PARENT_INDEX
 
@@ -115,4 +115,4 @@ def stature(table: np.ndarray) -> float:
     if not usable.any():
         return DEFAULT_STATURE
     return float(np.clip(np.median(measured[usable] / reference[usable]) * DEFAULT_STATURE,
-                         0.5, 2.75))
+                         MIN_STATURE, MAX_STATURE))

@@ -43,3 +43,29 @@ def test_a_measured_motion_names_its_frames_as_its_recording_does(tmp_path):
                     "{ frame = 3, flexion = -10 }, { frame = 4, flexion = 0 }]\n")
     (warning,) = [w for w in build(path).warnings if "outside the anatomical range" in w]
     assert "frame 150 of the recording" in warning
+
+
+def test_a_pipe_given_as_a_motion_file_is_refused_at_once(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    fifo = tmp_path / "m.toml"
+    os.mkfifo(fifo)
+    result = subprocess.run([sys.executable, "-m", "arms_animation", "generate", str(fifo),
+                             "-o", str(tmp_path / "f.c3d")], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 2 and "not a regular file" in result.stderr
+    assert not (tmp_path / "f.c3d").exists()
+
+
+def test_a_redirected_motion_file_still_reads(tmp_path):
+    import subprocess
+    import sys
+
+    (tmp_path / "m.toml").write_text("fps = 25\nframes = 5\n")
+    with open(tmp_path / "m.toml") as stdin:
+        result = subprocess.run([sys.executable, "-m", "arms_animation", "generate", "/dev/stdin",
+                                 "-o", str(tmp_path / "f.c3d")], stdin=stdin,
+                                capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
