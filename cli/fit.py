@@ -85,6 +85,12 @@ def table(report: dict, output: Path | str) -> str:
     left_out = report["frames"] - report["fitted_frames"]
     lines = [f"{output}: {report['fitted_frames']} of {report['frames']} frames fitted"
              f" ({left_out} left out), marker set {report['markers']}"]
+    options = report.get("options", {})
+    if options.get("fill_gaps"):
+        lines.append(f"gaps of up to {options['fill_gaps']} frames filled: "
+                     f"{report.get('filled_samples', 0)} samples")
+    if options.get("lowpass"):
+        lines.append(f"low-pass {options['lowpass']:g} Hz (4th-order zero-lag Butterworth)")
     lines.append(f"{'joint':<6} {'RMSE mm':>8} {'max mm':>8}  rule")
     for label, joint in report["joints"].items():
         lines.append(f"{label:<6} {joint['rmse_mm']:8.2f} {joint['max_mm']:8.2f}  "
@@ -97,8 +103,9 @@ def table(report: dict, output: Path | str) -> str:
         spread = segment["spread_mm"]
         lines.append(f"{name:<10} {segment['length_mm']:10.1f} "
                      f"{'-' if spread is None else format(spread, '.1f'):>10}")
+    clamped = ", clamped" if options.get("clamp") else ""
     for node, found in report["out_of_range"].items():
-        lines.append(f"out of range: {node} in {found['frames']} frames (first "
+        lines.append(f"out of range: {node} in {found['frames']} frames{clamped} (first "
                      f"{found['first_frame']}: {found['first']})")
     if report["left_out"]:
         lines.append("left out: " + ", ".join(f"{label} {n} frames"

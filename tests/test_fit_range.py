@@ -36,3 +36,19 @@ def test_every_reported_violation_reads_as_one(tmp_path):
     pairs = [re.search(r"(\d+\.\d+) deg exceeds (\d+(?:\.\d+)?)", line) for line in lines]
     assert [m for m in pairs if m] and all(float(m[1]) > float(m[2]) for m in pairs if m), lines
     assert not [line for line in lines if re.search(r" 0\.0 deg", line)]
+
+
+def test_the_table_says_what_was_filled_filtered_and_clamped(tmp_path):
+    assert run("generate", "lifting", "-o", tmp_path / "g.c3d").returncode == 0
+    result = run("fit", tmp_path / "g.c3d", "-o", tmp_path / "f.c3d", "--fill-gaps", "3",
+                 "--lowpass", "6")
+    assert result.returncode == 0, result.stderr
+    assert "gaps of up to 3 frames filled: 0 samples" in result.stdout
+    assert "low-pass 6 Hz" in result.stdout
+    gait = SAMPLES / "Gait.c3d"
+    if not gait.exists():
+        pytest.skip(f"the sample {gait} is not here")
+    for clamp, said in (((), False), (("--clamp",), True)):
+        out = run("fit", gait, "-o", tmp_path / "f.c3d", *clamp).stdout.splitlines()
+        lines = [line for line in out if line.startswith("out of range")]
+        assert lines and all(("clamped" in line) == said for line in lines)
