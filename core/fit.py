@@ -89,7 +89,7 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
     warnings += subject.warnings
     articulations, root = closed_form(work, subject.offsets, forward)
     if not np.isfinite(root).all(axis=1).any():
-        raise _nothing_fitted(name, measured)
+        raise _nothing_fitted(name, measured, centres.warnings)
     if refine:
         from .refine import refine as _refine
 
@@ -357,7 +357,10 @@ def error_report(measured, fitted, subject, centres, warnings, out_of_range, set
     }
 
 
-def _nothing_fitted(name: str, measured: np.ndarray) -> ArmsAnimationError:
+TRUNK_LABELS = ("BACK", "LHJC", "RHJC", "NECK")
+
+
+def _nothing_fitted(name: str, measured: np.ndarray, said=()) -> ArmsAnimationError:
     """The refusal of a recording with no frame of the trunk the fit starts from, saying why."""
     trunk = measured[:, [INDEX[node] for node in ("back", "left_hip", "right_hip", "neck")]]
     whole = np.isfinite(trunk).all(axis=(1, 2))
@@ -367,10 +370,11 @@ def _nothing_fitted(name: str, measured: np.ndarray) -> ArmsAnimationError:
             f"{name}: no frame could be fitted: the trunk's joint centres (BACK, LHJC, RHJC, "
             "NECK) are at one point in every frame (markers all at the origin: gaps written "
             "as zeros?)")
+    why = [w for w in said if any(w.startswith(f"{label}:") for label in TRUNK_LABELS)]
     return ArmsAnimationError(
         f"{name}: no frame could be fitted: none has three of the trunk's joint centres (BACK, "
-        f"LHJC, RHJC, NECK) that the fit starts from; the marker set gave {_given(measured)}",
-        option="markers")
+        f"LHJC, RHJC, NECK) that the fit starts from; the marker set gave {_given(measured)}"
+        + "".join(f"; {w}" for w in why), option="markers")  # the warnings a refusal would lose
 
 
 def _given(measured: np.ndarray) -> str:

@@ -44,3 +44,13 @@ def test_in_a_batch_a_fit_of_no_frame_is_a_failed_file(zeros, tmp_path):
         (row,) = csv.DictReader(stream)
     assert row["status"] == "failed" and "no frame could be fitted" in row["error"]
     assert not (tmp_path / "out" / "zeros.c3d").exists()
+
+
+def test_a_refusal_keeps_the_warning_that_says_which_mapping_entry_is_wrong(tmp_path):
+    recording = tmp_path / "lifting.c3d"
+    assert run("generate", "lifting", "-o", recording).returncode == 0
+    mapping = tmp_path / "typo.toml"
+    mapping.write_text('[nodes]\nback = "BACK"\nleft_hip = "LHJCX"\nright_hip = "RHJC"\n')
+    result = run("fit", recording, "-o", tmp_path / "f.c3d", "--markers", mapping)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+    assert "no frame could be fitted" in result.stderr and "'LHJCX'" in result.stderr
