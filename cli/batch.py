@@ -57,7 +57,8 @@ def recordings(patterns: Sequence[str]) -> list[Path]:
                              if Path(p).is_file())
         if not matches:
             raise ArmsAnimationError(f"{pattern}: no such file, and no C3D file matches it")
-        found.update((match.resolve(), None) for match in matches)
+        # By the name given, not its target: a study folder of links names its own trials.
+        found.update((Path(os.path.normpath(match.absolute())), None) for match in matches)
     return list(found)
 
 
@@ -69,7 +70,7 @@ def outputs(files: Sequence[Path], out_dir: Path) -> dict[Path, Path]:
         if target in targets:
             raise ArmsAnimationError(f"{targets[target]} and {file} would both be written "
                                      f"to {target}; give them separate batches")
-        if target.resolve() == file:
+        if target.resolve() == file.resolve():
             raise ArmsAnimationError(f"{file}: the output directory holds the recording "
                                      "itself; choose another output directory")
         targets[target] = file

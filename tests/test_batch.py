@@ -129,3 +129,16 @@ def test_a_file_that_kills_its_process_fails_alone(folder, tmp_path):
                            functools.partial(crash_on_c, out_dir=out), jobs=2)
     assert [r["status"] for r in rows] == ["fitted", "fitted", "failed", "fitted"]
     assert "the process fitting it died" in rows[2]["error"]
+
+
+def test_links_to_one_recording_are_fitted_under_their_own_names(tmp_path):
+    real = tmp_path / "walk.c3d"
+    real.write_bytes(b"\x02\x50")
+    study = tmp_path / "study"
+    study.mkdir()
+    for name in ("p1.c3d", "p2.c3d"):
+        (study / name).symlink_to(real)
+    files = batch.recordings([str(study)])
+    assert [file.name for file in files] == ["p1.c3d", "p2.c3d"]
+    assert [t.name for t in batch.outputs(files, tmp_path / "out").values()] == ["p1.c3d",
+                                                                              "p2.c3d"]
