@@ -2,9 +2,10 @@
 
 Each command is a module here with ``add(commands)`` (its parser) and
 ``run(args)`` (which may return an exit status: 1 for a batch with failed
-files). Bad input ends with one line ``error: ...`` on stderr and exit 2; a
-failed write of the output (a closed pipe, a full disk) exit 1; Ctrl-C exit
-130. Never a traceback, and no output file created or changed.
+files). Bad input, or an output file that could not be written, ends with one
+line ``error: ...`` on stderr and exit 2 (the file left as it was); a failed
+write of standard output (a closed pipe, a full disk) exit 1; Ctrl-C exit 130.
+Never a traceback.
 """
 
 from __future__ import annotations
