@@ -235,6 +235,9 @@ def _neck_cluster(centres, node_offsets, q_back, neck_at, forward) -> np.ndarray
     for source in reversed(sources):  # the thorax markers, where they exist, win
         local = quat.rotate(quat.conjugate(g[whole]), source[whole])
         local = local[np.isfinite(local).all(axis=1)]
+        if not len(local):  # no whole cluster: the source's mean in back's frame (no mean
+            local = quat.rotate(quat.conjugate(q_back), source)  # spine flexion), not level
+            local = local[np.isfinite(local).all(axis=1)]
         typical = unit(np.median(local, axis=0)) if len(local) else Y
         usable = partial & np.isfinite(source).all(axis=1)
         stand_in[usable] = source[usable]

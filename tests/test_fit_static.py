@@ -35,3 +35,16 @@ def test_a_static_trial_of_the_same_marker_set_says_nothing_of_it(tmp_path):
     result = run("fit", motion, "-o", tmp_path / "f.c3d", "--static", static)
     assert result.returncode == 0, result.stderr
     assert "static trial" not in result.stderr
+
+
+def test_without_head_markers_the_thorax_does_not_lean_forward(tmp_path):
+    import numpy as np
+
+    from arms_animation.core.c3d import read_c3d
+
+    (gait,) = samples("Gait.c3d")  # no head markers: the neck cluster is never whole
+    result = run("fit", gait, "-o", tmp_path / "f.c3d", "--angles")
+    assert result.returncode == 0, result.stderr
+    fitted = read_c3d(tmp_path / "f.c3d")
+    for label in ("LSpineAngles", "LShoulderAngles", "RShoulderAngles"):
+        assert abs(np.nanmedian(fitted.point(label)[:, 0])) < 15, label  # walking upright
