@@ -32,6 +32,7 @@ _SHADES = {"hip": 0, "knee": 1, "ankle": 2, "shoulder": 0, "elbow": 1, "wrist": 
 _PALETTE = {-1: ("#0b3c8c", "#2f7fd8", "#79b4f0"), 1: ("#8c1b0b", "#d8452f", "#f09379"),
             0: ("#222222", "#7a5a00", "#2e8b57")}
 STRIP = 6  # frames in the stick-figure strip
+UNMEASURED = "#999999"  # the segments the fit placed without a measurement
 
 
 def write_plots(folder: str | os.PathLike, fitted: np.ndarray, measured: np.ndarray,
@@ -117,10 +118,11 @@ def _stick_figure(figure_type, fitted: np.ndarray, measured: np.ndarray, fps: fl
         for column, frame in enumerate(frames):
             ax = axes[row, column]
             centre = _centre(fitted[frame], measured[frame], horizontal)
+            seen = np.isfinite(measured[frame]).all(axis=1)
             for points, style in ((fitted[frame], "tree"), (measured[frame], "measured")):
                 h = h_sign * (points[:, horizontal] - centre)
                 v = sign * points[:, vertical]
-                _draw(ax, h, v, style)
+                _draw(ax, h, v, style, seen)
             ax.set_xlim(-reach, reach)
             ax.set_ylim(low - 0.08, high + 0.08)
             ax.set_aspect("equal", adjustable="box")
@@ -133,21 +135,27 @@ def _stick_figure(figure_type, fitted: np.ndarray, measured: np.ndarray, fps: fl
             ax.set_xlabel(f"{h_name} (m)", fontsize=8)
         axes[row, 0].set_ylabel(f"{view} view: lab {'+' if sign > 0 else '-'}"
                                 f"{'XYZ'[vertical]} up (m)", fontsize=9)
-    handles = [_legend_handle("tree"), _legend_handle("measured")]
-    figure.legend(handles=handles, loc="outside lower center", ncols=2, frameon=False,
+    handles = [_legend_handle(style) for style in ("tree", "measured", "unmeasured")]
+    figure.legend(handles=handles, loc="outside lower center", ncols=3, frameon=False,
                   fontsize=9)
     figure.suptitle(_titled(title, "fitted tree (lines) over the measured joint centres "
                             "(rings); left blue, right red"), fontsize=11)
     return figure
 
 
-def _draw(ax, h: np.ndarray, v: np.ndarray, style: str) -> None:
+def _draw(ax, h: np.ndarray, v: np.ndarray, style: str, seen: np.ndarray) -> None:
+    """The tree's segments (grey and dashed where the child was not measured: the fit's
+    guess, not a measurement), or the measured centres as rings."""
     if style == "tree":
         for child, parent in enumerate(PARENT_INDEX):
             if parent < 0:
                 continue
-            ax.plot(h[[parent, child]], v[[parent, child]], color=_SIDE_COLOUR[side(NODES[child])],
-                    lw=2.2, solid_capstyle="round")
+            if seen[child]:
+                ax.plot(h[[parent, child]], v[[parent, child]],
+                        color=_SIDE_COLOUR[side(NODES[child])], lw=2.2, solid_capstyle="round")
+            else:
+                ax.plot(h[[parent, child]], v[[parent, child]], color=UNMEASURED, lw=1.6,
+                        ls="--")
         ax.plot(h, v, "o", ms=2.5, color="#111111")
     else:
         colours = [_SIDE_COLOUR[side(node)] for node in NODES]
@@ -159,6 +167,9 @@ def _legend_handle(style: str):
 
     if style == "tree":
         return Line2D([], [], color="#333333", lw=2.2, marker="o", ms=2.5, label="fitted tree")
+    if style == "unmeasured":
+        return Line2D([], [], color=UNMEASURED, lw=1.6, ls="--",
+                      label="segment to a joint not measured in that frame")
     return Line2D([], [], ls="none", marker="o", ms=6, mfc="none", mec="#333333",
                   label="measured joint centre")
 

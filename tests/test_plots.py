@@ -64,3 +64,18 @@ def test_an_unknown_vertical_is_refused(tmp_path):
     with pytest.raises(ArmsAnimationError, match="up axis 'up'"):
         plots.write_plots(tmp_path / "plots", fitted, measured, 100.0, up="up")
     assert not (tmp_path / "plots").exists()
+
+
+def test_segments_to_unmeasured_joints_are_drawn_apart_from_measured_ones(tmp_path):
+    pytest.importorskip("matplotlib")
+    from matplotlib.image import imread
+
+    fitted, measured = trial()
+    measured[:, 7:9] = np.nan  # neck and head never measured: the fit's guess
+    grey = []
+    for name, seen in (("all", trial()[1]), ("guessed", measured)):
+        (sticks,) = [p for p in plots.write_plots(tmp_path / name, fitted, seen, 100.0)
+                     if p.name == "sticks.png"]
+        pixels = np.round(imread(sticks)[..., :3] * 255)
+        grey.append(int(np.all(pixels == 153, axis=-1).sum()))  # #999999
+    assert grey[1] > grey[0] + 200
