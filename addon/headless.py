@@ -133,9 +133,10 @@ def make_plan(options: argparse.Namespace) -> dict:
             "resolution": resolution, "video": None, "save": None, "out": None,
             "video_range": (1, animation.frames)}
     if options.out is not None:
-        plan["out"] = check_output_dir(options.out, option="out")
+        plan["out"] = _parent_exists(check_output_dir(options.out, option="out"), "out")
     if options.video is not None:
-        plan["video"] = check_output_file(options.video, tuple(CONTAINERS), option="video")
+        plan["video"] = _parent_exists(
+            check_output_file(options.video, tuple(CONTAINERS), option="video"), "video")
         if resolution[0] % 2 or resolution[1] % 2:
             raise ArmsAnimationError("--video: H.264 needs an even width and height")
         if frames != list(range(frames[0], frames[-1] + 1)):
@@ -143,8 +144,20 @@ def make_plan(options: argparse.Namespace) -> dict:
                                      "cannot skip frames)")
         plan["video_range"] = (frames[0], frames[-1])
     if options.save is not None:
-        plan["save"] = check_output_file(options.save, (".blend",), option="save")
+        plan["save"] = _parent_exists(
+            check_output_file(options.save, (".blend",), option="save"), "save")
     return plan
+
+
+def _parent_exists(path: Path, option: str) -> Path:
+    """Refuse a missing folder above ``path``, as ``generate --output`` does.
+
+    ``--out DIR`` itself may be made (one level), but a typo must not create a tree.
+    """
+    if not path.parent.is_dir():
+        raise ArmsAnimationError(f"{path}: the output directory {path.parent} does not exist",
+                                 option=option)
+    return path
 
 
 def run_plan(plan: dict) -> None:
