@@ -11,6 +11,7 @@ set), and the report says which rule made each node. A user's mapping file
 
 from __future__ import annotations
 
+import difflib
 import re
 import tomllib
 from pathlib import Path
@@ -256,6 +257,15 @@ class _Markers:
     def labels(self) -> list[str]:
         return [e[1] for e in self.entries if self._sampled(e[3])]
 
+    def absent(self, name: str) -> str:
+        """Why ``name`` finds no points: a label with no samples, or no such label (a typo?)."""
+        base = name.removesuffix("[medial]").strip().upper()
+        if base in self.by_key:
+            return "has no samples in this file"
+        near = difflib.get_close_matches(base, list(self.by_key), n=3)
+        hint = f" (nearest: {', '.join(self.by_key[k][0][1] for k in near)})" if near else ""
+        return f"is not a marker label of this file{hint}"
+
 
 class _Measurements:
     """PROCESSING subject measurements in metres; 0 counts as not measured (Nexus writes 0)."""
@@ -362,7 +372,7 @@ class _Evaluator:
                 if hit is None:
                     if name == mapping_name:
                         self.warn(f"{_node_label(node)}: the mapping's marker {role!r}"
-                                  " has no samples in this file")
+                                  f" {self.markers.absent(role)}")
                     break
                 points.append(hit[0])
                 texts.append(hit[1])

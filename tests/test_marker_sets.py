@@ -371,3 +371,14 @@ def test_a_mapping_file_can_chain_rules_on_its_own_joint_centres(tmp_path, pig):
     assert centres.marker_set == "pig-legs"
     error = _distance_mm(centres.positions[:, INDEX["left_knee"]], pig.point("LFEO"))
     assert error.max() < 1.0
+
+
+def test_a_mapping_marker_that_is_no_label_of_the_file_is_named_with_the_nearest(tmp_path, pig):
+    path = tmp_path / "typo.toml"
+    path.write_text('[nodes]\nleft_hip = "LFEPP"\nright_hip = "RFEP"\n')
+    centres = joint_centres(pig, str(path))
+    assert np.isnan(centres.positions[:, INDEX["left_hip"]]).all()
+    np.testing.assert_array_equal(centres.positions[:, INDEX["right_hip"]], pig.point("RFEP"))
+    typo = [w for w in centres.warnings if "'LFEPP'" in w]
+    assert len(typo) == 1 and typo[0].startswith(
+        "LHJC: the mapping's marker 'LFEPP' is not a marker label of this file (nearest: LFEP, ")
