@@ -60,6 +60,21 @@ def test_demo_writes_both_paper_animations_that_both_readers_read_alike(tmp_path
         assert np.abs(by_c3d - by_ezc3d).max() < 0.01
 
 
+@pytest.mark.parametrize("args, message", [
+    (["--out", "{tmp}/typo/new"], "its parent directory"),
+    (["--out", "{tmp}/new", "--stature", "9"], "plausible stature"),
+    (["--out", "{tmp}/file.txt"], "is a file, not a directory"),
+])
+def test_demo_refuses_a_bad_output_folder_or_stature_and_makes_none(tmp_path, args, message):
+    (tmp_path / "file.txt").write_text("kept")
+    before = snapshot(tmp_path)
+    result = run("demo", *[a.format(tmp=tmp_path) for a in args])
+    assert result.returncode == 2
+    assert result.stderr.startswith("error: ") and message in result.stderr
+    assert len(result.stderr.splitlines()) == 1
+    assert snapshot(tmp_path) == before
+
+
 def test_clamp_warns_and_writes(tmp_path):
     motion = tmp_path / "far.toml"
     motion.write_text(GOOD.replace("angle = 10", "angle = 170"))
