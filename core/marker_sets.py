@@ -471,6 +471,9 @@ def load_mapping(path: str | Path) -> tuple[str, dict[str, tuple]]:
     """A user's marker set from TOML: node -> one rule (see ``docs/marker-sets.md``)."""
     path = Path(path)
     where = str(path)
+    if path.exists() and not path.is_file():  # a FIFO would block the read for ever
+        raise ArmsAnimationError(f"{where}: is not a regular file (a directory, a pipe or a"
+                                 " device), not a mapping file", option="markers")
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except OSError as error:

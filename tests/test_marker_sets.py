@@ -382,3 +382,14 @@ def test_a_mapping_marker_that_is_no_label_of_the_file_is_named_with_the_nearest
     typo = [w for w in centres.warnings if "'LFEPP'" in w]
     assert len(typo) == 1 and typo[0].startswith(
         "LHJC: the mapping's marker 'LFEPP' is not a marker label of this file (nearest: LFEP, ")
+
+
+@pytest.mark.parametrize("kind", ["fifo", "directory"])
+def test_a_mapping_path_that_is_no_regular_file_is_refused_at_once(tmp_path, kind, pig):
+    import os
+
+    path = tmp_path / "map.toml"
+    os.mkfifo(path) if kind == "fifo" else path.mkdir()
+    with pytest.raises(ArmsAnimationError, match="is not a regular file") as refused:
+        joint_centres(pig, str(path))
+    assert refused.value.option == "markers"
