@@ -138,9 +138,12 @@ def build(
 ) -> list[Path]:
     """Fetch the wheels, build the zip(s) into ``output_dir``, validate them, return their paths."""
     check_blender_path(blender)
+    if not output_dir.parent.is_dir():  # one level is made, never a tree (a typo costs nothing)
+        raise BuildError(f"--output-dir: {output_dir}: its parent directory {output_dir.parent}"
+                         " does not exist")
     manifest = read_manifest()
     fetch_wheels(manifest.get("wheels", []))
-    output_dir.mkdir(parents=True, exist_ok=True)
+    output_dir.mkdir(exist_ok=True)
     stem = f"{manifest['id']}-{manifest['version']}"
     if split_platforms:
         zips = [output_dir / f"{stem}-{p.replace('-', '_')}.zip" for p in manifest["platforms"]]

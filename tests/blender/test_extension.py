@@ -130,3 +130,13 @@ def test_a_missing_blender_is_one_line(tmp_path: Path) -> None:
     assert proc.stderr.strip() == f"error: --blender: {tmp_path / 'no-blender'} is not an " \
                                   "executable Blender"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_output_dir_under_a_missing_folder_is_one_line(tmp_path: Path) -> None:
+    target = tmp_path / "typo" / "ext"
+    proc = subprocess.run([sys.executable, str(BUILD), "--output-dir", str(target)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == f"error: --output-dir: {target}: its parent directory " \
+                                  f"{tmp_path / 'typo'} does not exist"
+    assert list(tmp_path.iterdir()) == []
