@@ -75,10 +75,14 @@ def parse_resolution(text: str) -> tuple[int, int]:
     return int(match[1]), int(match[2])
 
 
-def parse_frames(text: str | None, last: int) -> list[int]:
-    """``1,67,108``, ``1-125`` or a mix, each within 1..last; None means every frame."""
+def parse_frames(text: str | None, last: int, first: int = 1) -> list[int]:
+    """``1,67,108``, ``1-125`` or a mix, each within first..last; None means every frame.
+
+    ``first`` is the motion's first frame (a saved fit keeps its recording's), so
+    ``--frames`` names the frames the C3D file and the Blender scene number alike.
+    """
     if text is None:
-        return list(range(1, last + 1))
+        return list(range(first, last + 1))
     frames: list[int] = []
     for part in text.split(","):
         match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
@@ -88,8 +92,8 @@ def parse_frames(text: str | None, last: int) -> list[int]:
         if start > end:
             raise ArmsAnimationError(f"--frames: range {part.strip()} runs backwards")
         for frame in (start, end):
-            if not 1 <= frame <= last:
-                raise ArmsAnimationError(f"--frames: frame {frame} is outside 1..{last}")
+            if not first <= frame <= last:
+                raise ArmsAnimationError(f"--frames: frame {frame} is outside {first}..{last}")
         frames += [f for f in range(start, end + 1) if f not in frames]
     return frames
 
@@ -126,12 +130,13 @@ def make_plan(options: argparse.Namespace) -> dict:
 
     resolution = parse_resolution(options.resolution)
     animation = build(options.motion, stature=options.stature, clamp=options.clamp)
-    frames = parse_frames(options.frames, animation.frames)
+    first = animation.first_frame
+    frames = parse_frames(options.frames, first + animation.frames - 1, first)
     if options.out is None and options.video is None and options.save is None:
         options.out = "out"
     plan = {"options": options, "animation": animation, "frames": frames,
             "resolution": resolution, "video": None, "save": None, "out": None,
-            "video_range": (1, animation.frames)}
+            "video_range": (first, first + animation.frames - 1)}
     if options.out is not None:
         plan["out"] = _parent_exists(check_output_dir(options.out, option="out"), "out")
     if options.video is not None:

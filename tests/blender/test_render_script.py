@@ -173,3 +173,19 @@ def test_blender_older_than_4_2_is_refused_in_one_line():
                                  "this is Blender 4.1.1")
     check_blender((4, 2, 0))
     check_blender((5, 0, 1))
+
+
+def test_frames_are_numbered_from_the_motions_first_frame(tmp_path):
+    motion = tmp_path / "late.toml"
+    # keys count from 1 within the file; the C3D file and the scene number from first_frame
+    motion.write_text(SHORT.replace("frames = 6\n", "frames = 6\nfirst_frame = 100\n"))
+    out = tmp_path / "frames"
+    early = run("--motion", str(motion), "--frames", "1", "--out", str(out))
+    assert early.returncode == 2 and "frame 1 is outside 100..105" in early.stderr
+    assert not out.exists()
+    proc = run("--motion", str(motion), "--frames", "100,105", "--out", str(out),
+               "--resolution", "32x24")
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["wave_0100.png", "wave_0105.png"]
+    # the elbow's two keys land on scene frames 100 and 105: two poses
+    assert (out / "wave_0100.png").read_bytes() != (out / "wave_0105.png").read_bytes()
