@@ -75,10 +75,14 @@ def parse_resolution(text: str) -> tuple[int, int]:
     return int(match[1]), int(match[2])
 
 
-def parse_frames(text: str | None, last: int) -> list[int]:
-    """``1,67,108``, ``1-125`` or a mix, each within 1..last; None means every frame."""
+def parse_frames(text: str | None, last: int, first: int = 1) -> list[int]:
+    """``1,67,108``, ``1-125`` or a mix, each within first..last; None means every frame.
+
+    ``first`` is the motion's first frame (a saved fit keeps its recording's), so
+    ``--frames`` names the frames the C3D file and the Blender scene number alike.
+    """
     if text is None:
-        return list(range(1, last + 1))
+        return list(range(first, last + 1))
     frames: list[int] = []
     for part in text.split(","):
         match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
@@ -88,8 +92,8 @@ def parse_frames(text: str | None, last: int) -> list[int]:
         if start > end:
             raise ArmsAnimationError(f"--frames: range {part.strip()} runs backwards")
         for frame in (start, end):
-            if not 1 <= frame <= last:
-                raise ArmsAnimationError(f"--frames: frame {frame} is outside 1..{last}")
+            if not first <= frame <= last:
+                raise ArmsAnimationError(f"--frames: frame {frame} is outside {first}..{last}")
         frames += [f for f in range(start, end + 1) if f not in frames]
     return frames
 
@@ -126,16 +130,18 @@ def make_plan(options: argparse.Namespace) -> dict:
 
     resolution = parse_resolution(options.resolution)
     animation = build(options.motion, stature=options.stature, clamp=options.clamp)
-    frames = parse_frames(options.frames, animation.frames)
+    first = animation.first_frame
+    frames = parse_frames(options.frames, first + animation.frames - 1, first)
     if options.out is None and options.video is None and options.save is None:
         options.out = "out"
     plan = {"options": options, "animation": animation, "frames": frames,
             "resolution": resolution, "video": None, "save": None, "out": None,
-            "video_range": (1, animation.frames)}
+            "video_range": (first, first + animation.frames - 1)}
     if options.out is not None:
-        plan["out"] = check_output_dir(options.out, option="out")
+        plan["out"] = _parent_exists(check_output_dir(options.out, option="out"), "out")
     if options.video is not None:
-        plan["video"] = check_output_file(options.video, tuple(CONTAINERS), option="video")
+        plan["video"] = _parent_exists(
+            check_output_file(options.video, tuple(CONTAINERS), option="video"), "video")
         if resolution[0] % 2 or resolution[1] % 2:
             raise ArmsAnimationError("--video: H.264 needs an even width and height")
         if frames != list(range(frames[0], frames[-1] + 1)):
@@ -143,8 +149,20 @@ def make_plan(options: argparse.Namespace) -> dict:
                                      "cannot skip frames)")
         plan["video_range"] = (frames[0], frames[-1])
     if options.save is not None:
-        plan["save"] = check_output_file(options.save, (".blend",), option="save")
+        plan["save"] = _parent_exists(
+            check_output_file(options.save, (".blend",), option="save"), "save")
     return plan
+
+
+def _parent_exists(path: Path, option: str) -> Path:
+    """Refuse a missing folder above ``path``, as ``generate --output`` does.
+
+    ``--out DIR`` itself may be made (one level), but a typo must not create a tree.
+    """
+    if not path.parent.is_dir():
+        raise ArmsAnimationError(f"{path}: the output directory {path.parent} does not exist",
+                                 option=option)
+    return path
 
 
 def run_plan(plan: dict) -> None:
