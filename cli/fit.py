@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -59,6 +60,10 @@ def run(args: argparse.Namespace) -> int | None:
                                  "or give --output-dir for a batch")
     if not args.output:
         raise ArmsAnimationError("no output file given", option="output")
+    if args.jobs != 1 or args.scheduler:
+        raise ArmsAnimationError("processes and a Dask scheduler apply only to a batch",
+                                 option="output_dir")
+    _not_an_input(args)
     output = check_output_path(args.output, option="output")
     if args.report:
         check_output_path(args.report, ".json", option="report")
@@ -78,6 +83,20 @@ def run(args: argparse.Namespace) -> int | None:
     for line in lines:
         print(line)
     return None
+
+
+def _not_an_input(args: argparse.Namespace) -> None:
+    """Refuse an output that is one of the inputs: writing it would destroy what it comes from."""
+    inputs = {"recording": args.recording[0], "static trial": args.static,
+              "mapping file": args.markers}
+    for option in ("output", "report", "motion_out"):
+        target = getattr(args, option, None)
+        if not target or not os.path.exists(target):
+            continue
+        for what, given in inputs.items():
+            if given and os.path.isfile(given) and os.path.samefile(target, given):
+                raise ArmsAnimationError(f"{target}: is the {what} itself; choose another "
+                                         "output file", option=option)
 
 
 def table(report: dict, output: Path | str) -> str:

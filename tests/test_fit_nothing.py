@@ -54,3 +54,30 @@ def test_a_refusal_keeps_the_warning_that_says_which_mapping_entry_is_wrong(tmp_
     result = run("fit", recording, "-o", tmp_path / "f.c3d", "--markers", mapping)
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert "no frame could be fitted" in result.stderr and "'LHJCX'" in result.stderr
+
+
+@pytest.mark.parametrize("role", ["recording", "static", "mapping"])
+def test_an_output_that_is_an_input_is_refused_and_the_input_kept(tmp_path, role):
+    recording = tmp_path / "lifting.c3d"
+    assert run("generate", "lifting", "-o", recording).returncode == 0
+    mapping = tmp_path / "map.toml"
+    mapping.write_text('[nodes]\nback = "BACK"\n')
+    static = tmp_path / "static.c3d"
+    static.write_bytes(recording.read_bytes())
+    options = {"recording": ("-o", recording),
+               "static": ("-o", static, "--static", static),
+               "mapping": ("-o", tmp_path / "f.c3d", "--markers", mapping,
+                           "--motion-out", mapping)}[role]
+    before = snapshot(tmp_path)
+    result = run("fit", recording, *options)
+    assert result.returncode == 2 and "itself" in result.stderr, result.stderr
+    assert snapshot(tmp_path) == before
+
+
+def test_processes_without_a_batch_are_refused(tmp_path):
+    recording = tmp_path / "lifting.c3d"
+    assert run("generate", "lifting", "-o", recording).returncode == 0
+    for options in (("--jobs", "2"), ("--scheduler", "tcp://127.0.0.1:1")):
+        result = run("fit", recording, "-o", tmp_path / "f.c3d", *options)
+        assert result.returncode == 2 and "only to a batch" in result.stderr
+        assert not (tmp_path / "f.c3d").exists()
