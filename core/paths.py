@@ -34,9 +34,7 @@ def check_output_file(path: str | os.PathLike, suffixes: tuple[str, ...], *,
         raise ArmsAnimationError(f"{target}: is a directory; give a file name ending in "
                                  f"{suffixes[0]}", option=option)
     folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise ArmsAnimationError(f"{target}: the output directory {folder} does not exist",
-                                 option=option)
+    _require_dir(folder, target, "the output directory", option)
     check_writable(folder, target, option=option)
     if target.exists() and not os.access(target, os.W_OK):
         raise ArmsAnimationError(f"{target}: the existing file is not writable", option=option)
@@ -52,11 +50,16 @@ def check_output_dir(path: str | os.PathLike, *, option: str | None = None) -> P
     if target.exists() and not target.is_dir():
         raise ArmsAnimationError(f"{target}: exists and is not a directory", option=option)
     existing = target if target.is_dir() else target.parent
-    if not existing.is_dir():
-        raise ArmsAnimationError(f"{target}: its parent directory {existing} does not exist",
-                                 option=option)
+    _require_dir(existing, target, "its parent directory", option)
     check_writable(existing, target, option=option)
     return target
+
+
+def _require_dir(folder: Path, target: Path, role: str, option: str | None) -> None:
+    if folder.exists() and not folder.is_dir():
+        raise ArmsAnimationError(f"{target}: {role} {folder} is not a directory", option=option)
+    if not folder.is_dir():
+        raise ArmsAnimationError(f"{target}: {role} {folder} does not exist", option=option)
 
 
 def make_output_dir(path: str | os.PathLike, *, option: str | None = None) -> Path:

@@ -71,7 +71,7 @@ def test_runs_from_a_clone_under_any_directory_name(tmp_path):
     (["--frames", "100-130"], "frame 130 is outside 1..125"),
     (["--resolution", "640by480"], "--resolution"),
     (["--out", "{blocker}/frames"], "not a directory"),
-    (["--out", "{tmp}/typo/frames"], "the output directory"),
+    (["--out", "{tmp}/typo/frames"], "does not exist"),
     (["--video", "{tmp}/typo/take.mp4", "--frames", "1-3"], "typo does not exist"),
     (["--save", "{tmp}/typo/scene.blend"], "typo does not exist"),
     (["--engine", "povray"], "invalid choice"),
