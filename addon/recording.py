@@ -65,7 +65,7 @@ def import_recording(scene: bpy.types.Scene, path: str | Path, *, markers: str =
                  refine=refine, fill_gaps=fill_gaps, lowpass=lowpass, clamp=clamp)
     model = add_recording_model(scene, result.animation, result.report,
                                 name=Path(path).stem, source=str(path))
-    if z_up and recording.y_screen.upper() == "+Y":
+    if z_up and result.animation.screen[1].upper() == "+Y":  # the file's, or a mapping's up
         model.rotation_euler = Z_UP
     if show_markers:
         add_markers(model, recording.labels, recording.types, recording.points,

@@ -57,7 +57,7 @@ def trial(path: str) -> Trial:
         with np.errstate(invalid="ignore", divide="ignore"):  # gaps are NaN, said in the table
             result = fit(recording)
         animation = result.animation
-        angles = clinical_angles(animation.articulations, up=recording.y_screen)
+        angles = clinical_angles(animation.articulations, up=animation.screen[1])
         if animation.valid is not None:
             angles = _masked(angles, np.asarray(animation.valid, dtype=bool))
         source = f"fitted (marker set {result.centres.marker_set})"

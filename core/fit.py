@@ -61,7 +61,8 @@ def fit(recording, *, markers: str = "auto", static=None, marker_diameter: float
     options = {"markers": markers, "static": None if static is None else static.path,
                "marker_diameter": marker_diameter}
     return fit_centres(centres, recording.rate, first_frame=recording.first_frame,
-                       screen=(recording.x_screen, recording.y_screen), name=recording.path,
+                       screen=(recording.x_screen, centres.up or recording.y_screen),
+                       name=recording.path,
                        static=static_centres, refine=refine, fill_gaps=fill_gaps,
                        lowpass=lowpass, clamp=clamp, options=options)
 

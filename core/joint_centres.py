@@ -42,6 +42,7 @@ class JointCentres:
     marker_set: str
     forward: np.ndarray | None
     warnings: tuple[str, ...]
+    up: str | None = None  # the lab's vertical a mapping file gives; None: the file's Y_SCREEN
 
 
 def joint_centres(recording: Recording, markers: str = "auto",

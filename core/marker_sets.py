@@ -467,8 +467,12 @@ def _node_label(name: str) -> str:
     return LABELS[INDEX[name]]
 
 
-def load_mapping(path: str | Path) -> tuple[str, dict[str, tuple]]:
-    """A user's marker set from TOML: node -> one rule (see ``docs/marker-sets.md``)."""
+def load_mapping(path: str | Path) -> tuple[str, dict[str, tuple], str | None]:
+    """A user's marker set from TOML: its name, node -> one rule, and the lab's vertical.
+
+    ``up`` (e.g. ``"+Y"``) says which way is up in a lab whose file does not say
+    (no POINT:Y_SCREEN); None leaves the file's own (see ``docs/marker-sets.md``).
+    """
     path = Path(path)
     where = str(path)
     if path.exists() and not path.is_file():  # a FIFO would block the read for ever
@@ -483,6 +487,11 @@ def load_mapping(path: str | Path) -> tuple[str, dict[str, tuple]]:
         raise ArmsAnimationError(f"{where}: not a valid TOML mapping file ({error})",
                                  option="markers") from None
     name = data.get("name", path.stem)
+    up = data.get("up")
+    if up is not None and (not isinstance(up, str)
+                           or up.strip().upper() not in ("+X", "-X", "+Y", "-Y", "+Z", "-Z")):
+        raise ArmsAnimationError(f"{where}: up = {up!r} must be one of +X -X +Y -Y +Z -Z"
+                                 " (the lab's vertical)", option="markers")
     nodes = data.get("nodes")
     if not isinstance(name, str) or not isinstance(nodes, dict) or not nodes:
         raise ArmsAnimationError(f"{where}: a mapping file needs a [nodes] table (and"
@@ -513,7 +522,7 @@ def load_mapping(path: str | Path) -> tuple[str, dict[str, tuple]]:
                                      " labels in a list", option="markers")
         inputs = ["@" + by_label.get(i[1:], i[1:]) if i.startswith("@") else i for i in inputs]
         table[node] = ((name, rule, tuple(inputs), bool(entry.get("approximate", False))),)
-    return name, table
+    return name, table, None if up is None else up.strip().upper()
 
 
 def centres_from_markers(recording: Recording, markers: str = "auto",
@@ -524,13 +533,13 @@ def centres_from_markers(recording: Recording, markers: str = "auto",
                                  " marker's (between 0 and 100 mm)", option="marker_diameter")
     warnings: list[str] = []
     found = _Markers(recording, warnings)
-    table, set_name = CANDIDATES, None
+    table, set_name, up = CANDIDATES, None, None
     if markers not in ("auto", *MARKER_SETS):
         if not str(markers).lower().endswith(".toml"):
             raise ArmsAnimationError(
                 f"unknown marker set {markers!r}: give auto, {', '.join(MARKER_SETS)}"
                 " or a mapping file ending in .toml", option="markers")
-        set_name, mapping = load_mapping(markers)
+        set_name, mapping, up = load_mapping(markers)
         table = {node: mapping.get(node, tuple(c for c in CANDIDATES[node] if c[0] == "midline"))
                  for node in NODES}
     forced = markers != "auto"
@@ -572,8 +581,14 @@ def centres_from_markers(recording: Recording, markers: str = "auto",
     limb_sets = {s for s in chosen_sets if s != "midline"}
     marker_set = set_name or (limb_sets.pop() if len(limb_sets) == 1 else "mixed")
     rules = {node: rules[node] for node in NODES if node in rules}    # skeleton order
+    if up is not None and up != recording.y_screen.strip().upper():
+        said = ("has no POINT:Y_SCREEN (read as +Z)"
+                if recording.parameter("POINT", "Y_SCREEN") is None
+                else f"says POINT:Y_SCREEN {recording.y_screen}")
+        warnings.append(f"the file {said}; the mapping file's up = {up} is the lab's vertical")
     return JointCentres(positions=positions, rules=rules, approximate=frozenset(approximate),
-                        marker_set=marker_set, forward=_forward(found), warnings=tuple(warnings))
+                        marker_set=marker_set, forward=_forward(found), warnings=tuple(warnings),
+                        up=up)
 
 
 def _forward(found: _Markers) -> np.ndarray | None:

@@ -1,6 +1,5 @@
 """Clinical joint angles (SPEC section 12): the paper's animations, round trips, conventions."""
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -191,8 +190,6 @@ SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 
 @pytest.mark.skipif(not (SAMPLES / "PiG_Motion-FlatFoot-Full.c3d").is_file(),
                     reason="../shared/samples is not beside this clone")
-@pytest.mark.skipif(importlib.util.find_spec("arms_animation.core.fit") is None,
-                    reason="core/fit.py has not landed yet")
 def test_fitted_elbow_and_knee_flexion_agree_with_plug_in_gaits_own():
     from arms_animation.core.c3d import read_c3d
     from arms_animation.core.fit import fit

@@ -1,6 +1,5 @@
 """``compare``: two C3D files as joint-angle and joint-position differences (issue 9, point 4)."""
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -14,8 +13,6 @@ SAMPLES = REPO.parent / "shared" / "samples"
 PIG = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
 needs_samples = pytest.mark.skipif(not PIG.is_file(), reason="../shared/samples is not beside "
                                    "this clone")
-needs_fit = pytest.mark.skipif(importlib.util.find_spec("arms_animation.core.fit") is None,
-                               reason="core/fit.py has not landed yet")
 
 
 def run(*args):
@@ -78,7 +75,6 @@ def test_a_bad_json_path_is_refused_before_any_work(tmp_path):
     assert result.returncode == 2 and "--json" in result.stderr and ".json" in result.stderr
 
 
-@needs_fit
 def test_our_file_against_itself_through_the_fit_gives_zero(tmp_path):
     out = tmp_path / "b.c3d"
     assert run("generate", "bending", "-o", out).returncode == 0
@@ -88,7 +84,6 @@ def test_our_file_against_itself_through_the_fit_gives_zero(tmp_path):
     assert all(v["rms_deg"] == [0, 0, 0] for v in figures["angles"].values())
 
 
-@needs_fit
 def test_fitting_on_the_way_reads_the_same_angles_as_the_files_own(tmp_path):
     """bending vs lifting: once from files with angle points, once fitted from the centres."""
     files = {}

@@ -7,6 +7,7 @@ import pytest
 
 from arms_animation.core import anthropometry, model, pipeline, skeleton
 from arms_animation.core import quaternion as quat
+from arms_animation.core.angles import clinical_angles
 from arms_animation.core.c3d import read_c3d, write_c3d
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.fit import fit, fit_centres
@@ -223,10 +224,15 @@ def test_a_static_trial_gives_the_offsets():
 
 def test_the_y_up_sample_fits_through_its_mapping_file():
     mapping = Path(__file__).resolve().parents[1] / "docs" / "examples" / "dynamic-mapping.toml"
-    if not mapping.exists():
-        pytest.skip(f"{mapping} has not landed (branch centres)")
-    report = fit(sample("dynamic.C3D"), markers=str(mapping)).report
+    result = fit(sample("dynamic.C3D"), markers=str(mapping))
+    report = result.report
     assert report["fitted_frames"] > 100 and report["rmse_mm"] < 8.0
+    # the file has no POINT:Y_SCREEN; the mapping's up = "+Y" is the lab's vertical
+    assert result.animation.screen == ("+X", "+Y")
+    assert any("up = +Y" in w for w in report["warnings"])
+    pelvis = clinical_angles(result.animation.articulations, up=result.animation.screen[1])
+    tilt = np.nanmedian(pelvis["LPelvisAngles"][:, 0])
+    assert abs(tilt) < 10.0  # upright, not the 90 deg a Z-up reading gives
 
 
 def test_the_refinement_reaches_scipys_least_squares_optimum():

@@ -19,7 +19,6 @@ TRIAL = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
 def trial():
     if not TRIAL.exists():
         pytest.skip(f"{TRIAL} is absent (the shared samples sit beside the repository)")
-    pytest.importorskip("arms_animation.core.fit", reason="core/fit.py has not landed yet")
     return TRIAL
 
 

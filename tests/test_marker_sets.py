@@ -353,6 +353,7 @@ def test_bad_mapping_files_are_refused_naming_file_and_entry(tmp_path):
         "count.toml": ('[nodes]\nleft_knee = { rule = "midpoint", markers = ["a"] }\n',
                        "left_knee"),
         "syntax.toml": ("[nodes\n", "TOML"),
+        "up.toml": ('up = "north"\n[nodes]\nleft_knee = "a"\n', "north"),
     }
     for name, (text, expected) in cases.items():
         path = tmp_path / name
