@@ -100,7 +100,13 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
         articulations = _clamp(articulations)
     fitted = positions(articulations, subject.offsets, root)
     valid = np.all(np.isfinite(fitted), axis=2)
+    # A joint the recording never measured is the tree's guess, not a fit: left out (residual -1).
+    never = ~np.isfinite(measured).all(axis=2).any(axis=0)
+    valid[:, never] = False
     fitted[~valid] = np.nan
+    if never.any() and valid.any():
+        warnings.append(f"{' '.join(np.array(LABELS)[never])}: never measured in this recording, "
+                        "so left out of the fitted file (residual -1)")
     animation = Animation(str(name), float(rate), stature(subject.offsets), articulations, fitted,
                           subject.offsets, tuple(warnings), root=root, valid=valid,
                           first_frame=int(first_frame), screen=tuple(screen))

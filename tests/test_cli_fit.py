@@ -63,7 +63,9 @@ def test_joints_left_out_have_residual_minus_one(tmp_path, capsys):
     residuals = ezc3d.c3d(str(out))["data"]["meta_points"]["residuals"][0].T
     data = json.loads((tmp_path / "r.json").read_text())
     assert residuals.shape[0] == read_c3d(path).frames
-    left_out = (residuals < 0).any(axis=1).sum()
+    measured = (residuals >= 0).any(axis=0)  # Gait.c3d has no head markers: HEAD never is
+    assert measured.tolist() == [label != "HEAD" for label in LABELS]
+    left_out = (residuals[:, measured] < 0).any(axis=1).sum()
     assert left_out == data["frames"] - data["fitted_frames"] > 0
     assert data["options"] == {"markers": "auto", "static": None, "marker_diameter": None,
                                "refine": True, "fill_gaps": 5, "lowpass": 6.0, "clamp": False}

@@ -212,6 +212,15 @@ def test_the_samples_fit_with_default_options(name):
     assert np.isnan(animation.positions[~kept]).all()
 
 
+def test_a_joint_the_recording_never_measured_is_left_out_of_the_fitted_file():
+    recording = sample("Gait.c3d")  # no head markers at all
+    result = fit(recording)
+    head = skeleton.INDEX["head"]
+    assert not result.animation.valid[:, head].any()
+    assert result.animation.valid[:, skeleton.INDEX["left_knee"]].any()
+    assert any(w.startswith("HEAD: never measured") for w in result.report["warnings"])
+
+
 def test_a_static_trial_gives_the_offsets():
     motion, static = sample("PiG_Motion-FlatFoot-Full.c3d"), sample(
         "PiG_Calibration-FlatFoot-Full.c3d")
