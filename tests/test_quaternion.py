@@ -170,9 +170,13 @@ def test_norm_of_a_product_is_the_product_of_norms(p, q):
     assert np.isclose(quat.norm(quat.multiply(p, q)), quat.norm(p) * quat.norm(q), atol=1e-12)
 
 
+def _well_conditioned(m: np.ndarray) -> bool:
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # subnormal draws
+        return abs(np.linalg.det(m)) > 0.05
+
+
 @settings(max_examples=200)
-@given(arrays(float, (3, 3), elements=st.floats(-1, 1)).filter(
-    lambda m: abs(np.linalg.det(m)) > 0.05))
+@given(arrays(float, (3, 3), elements=st.floats(-1, 1)).filter(_well_conditioned))
 def test_from_matrix_reads_any_rotation_matrix(m):
     """Rotation matrices made without quaternions: orthonormalised (QR) random matrices."""
     rotation, upper = np.linalg.qr(m)
