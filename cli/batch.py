@@ -270,7 +270,7 @@ def write_fitted(result, target: Path, angles: bool = False) -> None:
 
         extra["angles"] = clinical_angles(animation.articulations, up=animation.screen[1])
     write_c3d(target, points, animation.fps, first_frame=animation.first_frame,
-              screen=animation.screen, **extra)
+              screen=animation.screen, events=animation.events, **extra)
 
 
 def write_report(report: dict, path: Path) -> None:

@@ -113,20 +113,12 @@ def foot_strikes(recording: Recording) -> dict[str, np.ndarray]:
     C3D event times count from the first frame of the capture: time t is frame
     t * rate + 1 (Vicon's convention); frames outside the file's are dropped.
     """
-    contexts = recording.parameter("EVENT", "CONTEXTS", []) or []
-    labels = recording.parameter("EVENT", "LABELS", []) or []
-    times = np.asarray(recording.parameter("EVENT", "TIMES", []), dtype=float).reshape(-1, 2)
-    used = recording.parameter("EVENT", "USED", None)
-    count = min(len(contexts), len(labels), len(times))
-    if used is not None and np.size(used):
-        count = min(count, int(np.asarray(used).ravel()[0]))
     out: dict[str, list[int]] = {"Left": [], "Right": []}
-    for context, label, (minutes, seconds) in zip(contexts[:count], labels[:count],
-                                                  times[:count], strict=True):
-        side = str(context).strip().capitalize()
-        if str(label).strip().lower() != "foot strike" or side not in out:
+    for context, label, seconds in recording.events():
+        side = context.capitalize()
+        if label.lower() != "foot strike" or side not in out:
             continue
-        frame = int(round((60 * minutes + seconds) * recording.rate)) + 1 - recording.first_frame
+        frame = int(round(seconds * recording.rate)) + 1 - recording.first_frame
         if 0 <= frame < recording.frames:
             out[side].append(frame)
     return {side: np.array(sorted(set(frames)), dtype=int) for side, frames in out.items()}

@@ -60,11 +60,13 @@ def fit(recording, *, markers: str = "auto", static=None, marker_diameter: float
             "not fit this recording")))
     options = {"markers": markers, "static": None if static is None else static.path,
                "marker_diameter": marker_diameter}
-    return fit_centres(centres, recording.rate, first_frame=recording.first_frame,
+    result = fit_centres(centres, recording.rate, first_frame=recording.first_frame,
                        screen=(recording.x_screen, centres.up or recording.y_screen),
                        name=recording.path,
                        static=static_centres, refine=refine, fill_gaps=fill_gaps,
                        lowpass=lowpass, clamp=clamp, options=options)
+    # the recording's events (foot strikes ...) go on with its fitted file
+    return replace(result, animation=replace(result.animation, events=recording.events()))
 
 
 def fit_centres(centres, rate: float, *, first_frame: int = 1,

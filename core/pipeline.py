@@ -31,6 +31,7 @@ class Animation:
     valid: np.ndarray | None = None  # (frames, 15) bool; None: every sample valid
     first_frame: int = 1  # the number of the first frame in a C3D file
     screen: tuple[str, str] = ("+X", "+Z")  # POINT:X_SCREEN, Y_SCREEN
+    events: tuple[tuple[str, str, float], ...] = ()  # (context, label, seconds): foot strikes ...
 
     @property
     def frames(self) -> int:

@@ -155,6 +155,21 @@ def test_angles_follow_the_positions_as_plug_in_gait_has_them(tmp_path):
     assert strings["ANGLE_UNITS"] == ["deg"]
 
 
+def test_events_are_written_as_a_recording_has_them(tmp_path):
+    pos = _motion(40)
+    events = [("Left", "Foot Strike", 1.48), ("Right", "Foot Off", 2.0), ("General", "Mark", 0.0)]
+    out = tmp_path / "events.c3d"
+    write_c3d(out, pos, 100, first_frame=148, events=events)
+    _check_readers(out, pos, 100, first_frame=148)
+    ours = read_c3d(out).events()
+    assert [e[:2] for e in ours] == [e[:2] for e in events]
+    assert np.allclose([e[2] for e in ours], [e[2] for e in events], atol=1e-6)
+    event = _ezc3d(out)["parameters"]["EVENT"]
+    assert event["LABELS"]["value"] == ["Foot Strike", "Foot Off", "Mark"]
+    assert np.allclose(np.asarray(event["TIMES"]["value"])[1], [1.48, 2.0, 0.0], atol=1e-6)
+    assert btk_warnings(out) == []
+
+
 def test_first_frame_and_screen_axes_are_written(tmp_path):
     pos = _motion(20)
     out = tmp_path / "lab.c3d"
@@ -271,6 +286,11 @@ BAD_CALLS = {
     "screen axis unknown": dict(screen=("+X", "up")),
     "screen axes the same": dict(screen=("+Z", "-Z")),
     "screen one axis": dict(screen=("+X",)),
+    "event not a triple": dict(events=[("Left", "Foot Strike")]),
+    "event time negative": dict(events=[("Left", "Foot Strike", -1.0)]),
+    "event time nan": dict(events=[("Left", "Foot Strike", float("nan"))]),
+    "event label too long": dict(events=[("Left", "x" * 33, 1.0)]),
+    "event context not text": dict(events=[(3, "Foot Strike", 1.0)]),
     "angles not a mapping": dict(angles=[np.zeros((5, 3))]),
     "angle shape": dict(angles={"LKneeAngles": np.zeros((4, 3))}),
     "angle infinite": dict(angles={"LKneeAngles": np.full((5, 3), np.inf)}),

@@ -34,6 +34,19 @@ def test_a_file_compared_with_itself_gives_zero(tmp_path):
 
 
 @needs_samples
+def test_a_recording_and_its_fit_compare_cycle_by_cycle(tmp_path):
+    """The fitted file keeps the recording's EVENT foot strikes, so --cycles works on it."""
+    fitted = tmp_path / "fitted.c3d"
+    assert run("fit", PIG, "--output", fitted).returncode == 0
+    out = tmp_path / "cycles.json"
+    result = run("compare", PIG, fitted, "--json", out, "--cycles")
+    assert result.returncode == 0, result.stderr
+    figures = json.loads(out.read_text())
+    assert len(figures["cycles"]["Left"]) == 2 and len(figures["cycles"]["Right"]) == 3
+    assert max(figures["angles"]["LElbowAngles"]["rms_deg"]) < 2.0
+
+
+@needs_samples
 def test_a_shifted_copy_differs_by_the_shift(tmp_path):
     from arms_animation.core import compare
 

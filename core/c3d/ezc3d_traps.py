@@ -49,14 +49,14 @@ _TEXT = -1
 
 def sections(tmp: str, *, labels: Sequence[str], descriptions: Sequence[str], fps: float,
              frames: int, first_frame: int, screen: tuple[str, str],
-             angles: Sequence[str]) -> bytes:
+             angles: Sequence[str], events: Sequence[tuple[str, str, float]] = ()) -> bytes:
     """Header and parameter section for ``frames`` float frames, whole 512-byte blocks.
 
     ezc3d writes a one-frame file to ``tmp`` (scratch; the caller overwrites it);
     the bytes before its data block come back fixed for the real frame count.
     The data block is to follow at once: ``len(result)`` is its byte offset.
     """
-    c = _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles)
+    c = _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, events)
     try:
         c.write(tmp)
     except Exception as exc:  # ezc3d raises assorted C++-derived errors
@@ -67,7 +67,7 @@ def sections(tmp: str, *, labels: Sequence[str], descriptions: Sequence[str], fp
     return bytes(_fix(raw, s, frames, first_frame))
 
 
-def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles):
+def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, events=()):
     import ezc3d
 
     points = len(labels)
@@ -96,6 +96,12 @@ def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles):
         put("POINT", "LONG_FRAMES", _FLOAT, np.array([1.0]))
     put("ANALOG", "BITS", _INT, np.array([16]))
     put("ANALOG", "FORMAT", _TEXT, ["SIGNED"])
+    if events:  # TIMES: a (minutes, seconds) pair per event, as Nexus writes them
+        put("EVENT", "USED", _INT, np.array([len(events)]))
+        put("EVENT", "CONTEXTS", _TEXT, [context for context, _, _ in events])
+        put("EVENT", "LABELS", _TEXT, [label for _, label, _ in events])
+        put("EVENT", "TIMES", _FLOAT, np.array([[0.0] * len(events),
+                                                 [seconds for _, _, seconds in events]]))
     put("TRIAL", "ACTUAL_START_FIELD", _INT, np.array(_words(first_frame)))
     put("TRIAL", "ACTUAL_END_FIELD", _INT, np.array(_words(first_frame)))  # one frame
     return c

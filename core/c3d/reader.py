@@ -54,6 +54,25 @@ class Recording:
         """GROUP:NAME's value (an array of numbers or a list of strings), case-insensitive."""
         return self.parameters.get(group.upper(), {}).get(name.upper(), default)
 
+    def events(self) -> tuple[tuple[str, str, float], ...]:
+        """EVENT's ``(context, label, seconds)`` triples, the first EVENT:USED of them.
+
+        TIMES holds (minutes, seconds) pairs counted from the capture's start,
+        so seconds * rate + 1 is the event's frame number (Vicon's convention).
+        """
+        contexts = self.parameter("EVENT", "CONTEXTS", []) or []
+        labels = self.parameter("EVENT", "LABELS", []) or []
+        times = np.asarray(self.parameter("EVENT", "TIMES", []), dtype=float)
+        times = times[: times.size // 2 * 2].reshape(-1, 2)
+        count = min(len(contexts), len(labels), len(times))
+        used = self.parameter("EVENT", "USED", None)
+        if used is not None and np.size(used):
+            count = min(count, max(int(np.asarray(used).ravel()[0]), 0))
+        return tuple((str(c).strip(), str(lab).strip(), float(60.0 * m + sec))
+                     for c, lab, (m, sec) in zip(contexts[:count], labels[:count],
+                                                 times[:count], strict=True)
+                     if np.isfinite(m) and np.isfinite(sec))
+
     def point(self, label: str) -> np.ndarray:
         """(frames, 3) of the point ``label``: exact first, then case-insensitive if unique."""
         if label in self.labels:

@@ -49,14 +49,17 @@ _FLOAT32_MAX = float(np.finfo(np.float32).max)
 def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
               labels: Sequence[str] = LABELS, descriptions: Sequence[str] = DESCRIPTIONS, *,
               first_frame: int = 1, screen: tuple[str, str] = ("+X", "+Z"),
-              angles: Mapping[str, np.ndarray] | None = None) -> None:
+              angles: Mapping[str, np.ndarray] | None = None,
+              events: Sequence[tuple[str, str, float]] = ()) -> None:
     """Write ``positions`` (frames, points, 3) in metres, NaN = invalid, as a C3D in mm.
 
     ``angles`` (label -> (frames, 3) degrees, NaN = invalid) follow the positions
     in the same float POINT block and are listed in POINT:ANGLES with
     POINT:ANGLE_UNITS ``deg``, as Plug-in Gait files have them. ``first_frame``
     is the number of the first frame; ``screen`` gives POINT:X_SCREEN and
-    Y_SCREEN (Mokka takes its ground plane from Y_SCREEN).
+    Y_SCREEN (Mokka takes its ground plane from Y_SCREEN). ``events`` are
+    ``(context, label, seconds)`` triples ("Left", "Foot Strike", 1.48) for the
+    EVENT group, seconds counted from the capture's start as a recording has them.
 
     An invalid sample (any NaN coordinate) is stored as 0, 0, 0 with residual -1,
     the C3D convention every reader honours; valid samples get residual 0.
@@ -73,6 +76,7 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
     descriptions = _strings("descriptions", descriptions, MAX_DESCRIPTION, pos.shape[1])
     angle_labels, angle_values = _angles(angles, frames)
     _unique(labels + angle_labels)
+    events = _events(events)
     folder = os.path.dirname(target)
     try:
         fd, tmp = tempfile.mkstemp(prefix=".arms_", suffix=".tmp.c3d", dir=folder)
@@ -84,7 +88,7 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
         head = _sections(tmp, target, labels=labels + angle_labels,
                          descriptions=descriptions + [""] * len(angle_labels), fps=fps,
                          frames=frames, first_frame=first_frame, screen=screen,
-                         angles=angle_labels)
+                         angles=angle_labels, events=events)
         with open(tmp, "wb") as fh:
             fh.write(head)
             _write_frames(fh, pos, angle_values)
@@ -252,6 +256,25 @@ def _unique(labels: list[str]) -> None:
         if key in seen:
             raise ArmsAnimationError(f"point label {lab!r} is used twice")
         seen.add(key)
+
+
+def _events(events) -> list[tuple[str, str, float]]:
+    """Checked EVENT triples: a context of up to 16 characters, a label of up to 32, seconds."""
+    checked = []
+    for event in events or ():
+        try:
+            context, label, seconds = event
+            seconds = float(seconds)
+        except (TypeError, ValueError):
+            raise ArmsAnimationError(f"event {event!r} is not (context, label, seconds)") \
+                from None
+        _string("event context", context, 16)
+        _string("event label", label, 32)
+        if not math.isfinite(seconds) or seconds < 0:
+            raise ArmsAnimationError(f"event {label!r} at {seconds!r} s: a time must be a "
+                                     "finite number of seconds from 0")
+        checked.append((context, label, seconds))
+    return checked
 
 
 def _angles(angles, frames: int) -> tuple[list[str], list[np.ndarray]]:
