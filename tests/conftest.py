@@ -2,8 +2,11 @@
 
 import os
 import subprocess
+from pathlib import Path
 
 import pytest
+
+SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 
 
 @pytest.fixture
@@ -21,3 +24,12 @@ def read_only_dir(tmp_path):
     if os.geteuid() == 0:
         subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
     folder.chmod(0o755)
+
+
+@pytest.fixture
+def trial():
+    """The Plug-in Gait motion trial of the shared samples; skipped where they are absent."""
+    path = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
+    if not path.exists():
+        pytest.skip(f"{path} is absent (the shared samples sit beside the repository)")
+    return path

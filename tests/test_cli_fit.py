@@ -14,14 +14,6 @@ from arms_animation.core.c3d import read_c3d
 from arms_animation.core.skeleton import LABELS
 
 SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
-TRIAL = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
-
-
-@pytest.fixture
-def trial():
-    if not TRIAL.exists():
-        pytest.skip(f"{TRIAL} is absent (the shared samples sit beside the repository)")
-    return TRIAL
 
 
 def test_the_fitted_file_reads_alike_in_every_reader(trial, tmp_path, capsys):

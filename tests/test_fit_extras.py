@@ -11,16 +11,6 @@ import pytest
 
 from arms_animation.cli import main
 
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
-TRIAL = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
-
-
-@pytest.fixture
-def trial():
-    if not TRIAL.exists():
-        pytest.skip(f"{TRIAL} is absent (the shared samples sit beside the repository)")
-    return TRIAL
-
 
 def points(path):
     """(frames, points, 3) metres with NaN where the residual is -1, as any reader sees them."""
