@@ -52,14 +52,8 @@ def rate(frames: int, seconds: float) -> str:
 
 
 def cpu(fn, repeats: int = 3) -> float:
-    """CPU seconds of the fastest run: on a shared machine, time spent waiting for a core
-    is not ours (``best`` gives wall time, printed beside)."""
-    times = []
-    for _ in range(repeats):
-        start = time.process_time()
-        fn()
-        times.append(time.process_time() - start)
-    return min(times)
+    """CPU seconds of the fastest run (``best`` gives wall time, printed beside)."""
+    return best(fn, repeats, clock=time.process_time)
 
 
 def pipeline(path: Path) -> None:

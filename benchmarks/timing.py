@@ -6,13 +6,18 @@ import time
 from collections.abc import Callable
 
 
-def best(fn: Callable[[], object], repeats: int = 3) -> float:
-    """Seconds of the fastest of ``repeats`` runs: the least disturbed by a busy machine."""
+def best(fn: Callable[[], object], repeats: int = 3,
+         clock: Callable[[], float] = time.perf_counter) -> float:
+    """Seconds of the fastest of ``repeats`` runs: the least disturbed by a busy machine.
+
+    ``clock=time.process_time`` gives CPU seconds: on a shared machine, time spent
+    waiting for a core is not ours.
+    """
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         fn()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return min(times)
 
 

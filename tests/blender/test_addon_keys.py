@@ -7,7 +7,7 @@ import pytest
 
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 
-from ui_stub import drawn  # noqa: E402
+from ui_stub import drawn, menu_entries  # noqa: E402
 
 from arms_animation.addon import compat  # noqa: E402
 from arms_animation.addon.armature import STATURE_KEY, find_model  # noqa: E402
@@ -103,9 +103,7 @@ def test_register_twice_after_unregister(scene):
     import arms_animation
 
     def export_entries() -> int:
-        """How many times File > Export, as Blender draws it, offers the add-on's exporter."""
-        return drawn(bpy.types.TOPBAR_MT_file_export, strict=False).count(
-            "arms_animation.export_c3d")
+        return menu_entries(bpy.types.TOPBAR_MT_file_export, "arms_animation.export_c3d")
 
     assert export_entries() == 1
     arms_animation.unregister()

@@ -11,7 +11,7 @@ import pytest
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 ezc3d = pytest.importorskip("ezc3d")
 
-from ui_stub import drawn  # noqa: E402
+from ui_stub import drawn, menu_entries  # noqa: E402
 
 from arms_animation.addon.armature import find_models, rest_heads  # noqa: E402
 from arms_animation.addon.export import sample_positions  # noqa: E402
@@ -224,10 +224,9 @@ def test_the_panel_shows_the_error_of_each_joint(scene):
 
 def test_file_import_offers_the_recording_once(scene):
     import arms_animation
+
     def entries() -> int:
-        """How many times File > Import, as Blender draws it, offers the add-on's importer."""
-        return drawn(bpy.types.TOPBAR_MT_file_import, strict=False).count(
-            "arms_animation.import_recording")
+        return menu_entries(bpy.types.TOPBAR_MT_file_import, "arms_animation.import_recording")
 
     assert entries() == 1
     arms_animation.unregister()

@@ -33,3 +33,8 @@ def drawn(menu_or_panel, strict: bool = True) -> list:
     log: list = []
     menu_or_panel.draw(type("Layout", (), {"layout": Layout(log, strict)})(), bpy.context)
     return log
+
+
+def menu_entries(menu, idname: str) -> int:
+    """How many times ``menu`` (File > Import, File > Export ...), as drawn, offers ``idname``."""
+    return drawn(menu, strict=False).count(idname)
