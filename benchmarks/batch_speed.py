@@ -24,7 +24,7 @@ from timing import verdict
 from arms_animation.cli import batch
 
 REPEATS = 3
-SAMPLE = Path(__file__).resolve().parents[1].parent / "shared" / "samples" / \
+SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / \
     "PiG_Motion-FlatFoot-Full.c3d"
 
 

@@ -22,7 +22,7 @@ from arms_animation.addon.export import export_c3d, positions_by_frame_set
 from arms_animation.core import pipeline
 from arms_animation.core.skeleton import NODES
 
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
+SAMPLES = Path(__file__).resolve().parents[1] / "tests" / "data"
 
 
 def keyframe_insert_loop(model: bpy.types.Object, rotations: np.ndarray) -> None:

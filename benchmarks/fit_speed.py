@@ -1,7 +1,7 @@
 """Fit speed: the whole pipeline from the open file to the articulations. Prints, no asserts.
 
 Run: ``python benchmarks/fit_speed.py`` (one core: BLAS threads are set to 1).
-The Plug-in Gait trial of ``shared/samples`` is tiled in time into a long
+The Plug-in Gait trial of ``tests/data`` is tiled in time into a long
 recording (its markers and model outputs, as markers), written once; then,
 each the best of a few runs, in this one process: reading it (the
 baseline), reading plus the joint centres, the closed-form fit, the refined
@@ -30,7 +30,7 @@ from arms_animation.core.c3d import read_c3d, write_c3d  # noqa: E402
 from arms_animation.core.fit import fit  # noqa: E402
 from arms_animation.core.joint_centres import joint_centres  # noqa: E402
 
-TRIAL = Path(__file__).resolve().parents[1].parent / "shared" / "samples" / \
+TRIAL = Path(__file__).resolve().parents[1] / "tests" / "data" / \
     "PiG_Motion-FlatFoot-Full.c3d"
 COPIES = 64  # 315 frames x 64 = 20,160 frames
 
@@ -94,7 +94,7 @@ def main() -> None:
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}, numpy {np.__version__}")
     if not TRIAL.exists():
-        sys.exit(f"{TRIAL} is absent: the fit benchmark needs the shared samples")
+        sys.exit(f"{TRIAL} is absent: the fit benchmark needs the sample recordings in tests/data")
     with tempfile.TemporaryDirectory() as folder:
         pipeline(long_recording(folder))
     chunk_sweep()

@@ -19,13 +19,13 @@ from timing import best
 from arms_animation.core.c3d import read_c3d
 from arms_animation.core.joint_centres import joint_centres
 
-SAMPLE = Path(__file__).resolve().parents[1].parent / "shared" / "samples" / (
+SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / (
     "PiG_Motion-FlatFoot-Full.c3d")
 
 
 def main() -> None:
     if not SAMPLE.exists():
-        sys.exit(f"{SAMPLE} is absent: this benchmark needs the shared samples")
+        sys.exit(f"{SAMPLE} is absent: this benchmark needs the sample recordings in tests/data")
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python "
           f"{platform.python_version()}, numpy {np.__version__}")
     recording = read_c3d(SAMPLE)

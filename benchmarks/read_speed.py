@@ -22,7 +22,7 @@ from timing import best, verdict
 from arms_animation.core.c3d import read_c3d, write_c3d
 from arms_animation.core.c3d.format import inspect_c3d
 
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
+SAMPLES = Path(__file__).resolve().parents[1] / "tests" / "data"
 # Peak resident memory of a fresh process: VmHWM (ru_maxrss survives exec on Linux).
 HWM = ("import re\nprint(int(re.search(r'VmHWM:\\s+(\\d+)', "
        "open('/proc/self/status').read()).group(1)) * 1024)\n")

@@ -2,11 +2,9 @@
 
 import os
 import subprocess
-from pathlib import Path
 
 import pytest
-
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
+from folders import SAMPLES
 
 
 @pytest.fixture
@@ -28,8 +26,6 @@ def read_only_dir(tmp_path):
 
 @pytest.fixture
 def trial():
-    """The Plug-in Gait motion trial of the shared samples; skipped where they are absent."""
+    """The Plug-in Gait motion trial of the repository's sample recordings."""
     path = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
-    if not path.exists():
-        pytest.skip(f"{path} is absent (the shared samples sit beside the repository)")
     return path

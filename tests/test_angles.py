@@ -1,9 +1,9 @@
 """Clinical joint angles (SPEC section 12): the paper's animations, round trips, conventions."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
+from folders import SAMPLES
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
@@ -185,11 +185,8 @@ def test_swing_twist_reads_lifting_as_ninety_degrees_of_medial_rotation():
         assert np.isclose(elevation, 90) and np.isclose(plane, 90)  # forward
 
 
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 
 
-@pytest.mark.skipif(not (SAMPLES / "PiG_Motion-FlatFoot-Full.c3d").is_file(),
-                    reason="../shared/samples is not beside this clone")
 def test_fitted_elbow_and_knee_flexion_agree_with_plug_in_gaits_own():
     from arms_animation.core.c3d import read_c3d
     from arms_animation.core.fit import fit

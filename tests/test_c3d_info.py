@@ -6,21 +6,17 @@ import os
 import shutil
 import struct
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
+from folders import SAMPLES
 
 from arms_animation.core.c3d import write_c3d
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.info import format_summary, read_summary, summary_json
 from arms_animation.core.skeleton import LABELS
 
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
-needs_samples = pytest.mark.skipif(not SAMPLES.is_dir(), reason=f"{SAMPLES} is absent")
 
-
-@needs_samples
 def test_gait_sample():
     s = read_summary(SAMPLES / "Gait.c3d")
     assert s.rate == pytest.approx(100) and s.frames == 487 and s.first_frame == 1
@@ -31,7 +27,6 @@ def test_gait_sample():
     assert any(line.startswith("RSHO") for line in text.splitlines())
 
 
-@needs_samples
 def test_plug_in_gait_angles_are_listed_in_degrees_apart_from_markers():
     s = read_summary(SAMPLES / "PiG_Motion-FlatFoot-Full.c3d", "*hipangles")
     assert [p.label for p in s.points] == ["LHipAngles", "RHipAngles"]
@@ -42,7 +37,6 @@ def test_plug_in_gait_angles_are_listed_in_degrees_apart_from_markers():
     assert "2 of 193" in text
 
 
-@needs_samples
 def test_json_has_every_point_in_the_files_units():
     s = read_summary(SAMPLES / "dynamic.C3D")
     out = summary_json(s)

@@ -8,12 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from folders import SAMPLES
 
 from arms_animation.core.c3d import read_c3d
 from arms_animation.core.errors import ArmsAnimationError
-
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
-needs_samples = pytest.mark.skipif(not SAMPLES.is_dir(), reason=f"{SAMPLES} is absent")
 
 # What BTK reads from each sample (samples/README.md): points, frames, first frame, rate.
 BTK = {
@@ -51,7 +49,6 @@ def _agree(ours: np.ndarray, theirs: np.ndarray, invalid: np.ndarray) -> None:
     assert diff.size == 0 or diff.max() < 1e-3  # mm (or the file's units)
 
 
-@needs_samples
 @pytest.mark.parametrize("name", sorted(BTK))
 def test_reads_what_btk_reads(name):
     rec = read_c3d(SAMPLES / name)
@@ -63,7 +60,6 @@ def test_reads_what_btk_reads(name):
     assert all("\n" not in w for w in rec.warnings)
 
 
-@needs_samples
 @pytest.mark.parametrize("name", BY_C3D)
 def test_coordinates_match_the_c3d_package(name):
     import c3d
@@ -74,7 +70,6 @@ def test_coordinates_match_the_c3d_package(name):
     _agree(_in_file_units(read_c3d(SAMPLES / name)), frames[:, :, :3], frames[:, :, 3] < 0)
 
 
-@needs_samples
 @pytest.mark.parametrize("name", BY_EZC3D)
 def test_coordinates_and_analogs_match_ezc3d(name):
     import ezc3d
@@ -88,7 +83,6 @@ def test_coordinates_and_analogs_match_ezc3d(name):
     assert np.allclose(rec.analog, analog, atol=1e-6)
 
 
-@needs_samples
 def test_gait_is_in_metres_with_labels_descriptions_and_analogs():
     rec = read_c3d(SAMPLES / "Gait.c3d")
     assert {"RSHO", "RELB", "RWRI", "LSHO", "C7"} <= set(rec.labels)
@@ -102,7 +96,6 @@ def test_gait_is_in_metres_with_labels_descriptions_and_analogs():
     assert "RKNE_2" in rec.labels and any("made unique" in w for w in rec.warnings)
 
 
-@needs_samples
 def test_plug_in_gait_outputs_have_their_own_types_and_units():
     rec = read_c3d(SAMPLES / "PiG_Motion-FlatFoot-Full.c3d")
     k = rec.labels.index("LHipAngles")
@@ -113,14 +106,12 @@ def test_plug_in_gait_outputs_have_their_own_types_and_units():
     assert rec.parameter("point", "used")[0] == 193
 
 
-@needs_samples
 def test_a_parameter_defined_twice_keeps_its_first_definition():
     rec = read_c3d(SAMPLES / "PiG_Calibration-FlatFoot-Full.c3d")
     assert rec.parameter("PROCESSING", "Bodymass")[0] > 0  # the second definition is 0
     assert any("defined twice" in w for w in rec.warnings)
 
 
-@needs_samples
 def test_dynamic_sample_is_not_misaligned_and_is_y_up():
     """dynamic.C3D lacks ANALOG:RATE (ezc3d misplaces its frames) and POINT:UNITS."""
     rec = read_c3d(SAMPLES / "dynamic.C3D")
@@ -131,7 +122,6 @@ def test_dynamic_sample_is_not_misaligned_and_is_y_up():
     assert any("POINT:UNITS" in w for w in rec.warnings)
 
 
-@needs_samples
 def test_big_endian_and_integer_copies_of_one_trial_agree():
     ints = read_c3d(SAMPLES / "Eb015pi.c3d")
     for other in ("Eb015pr.c3d", "quirks/Eb015sr.c3d"):
@@ -390,7 +380,6 @@ def test_points_by_label_parameters_and_zero_as_a_gap(tmp_path):
     assert np.isfinite(gaps.points[:, 1:]).all()
 
 
-@needs_samples
 def test_a_header_analog_count_the_size_contradicts_gives_way_to_the_parameters(tmp_path):
     """The MotionMonitor case: header 16 analog values per frame, parameters and size 64."""
     original = read_c3d(SAMPLES / "Eb015pi.c3d")

@@ -13,13 +13,11 @@ import ezc3d
 import numpy as np
 import pytest
 from btk_check import BTKRefuses, btk_warnings
-from folders import snapshot
+from folders import SAMPLES, snapshot
 
 from arms_animation.core.c3d import read_c3d, write_c3d
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.skeleton import DESCRIPTIONS, LABELS
-
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 
 
 def _motion(frames: int, seed: int = 0) -> np.ndarray:
@@ -245,15 +243,11 @@ BTK_WARNINGS = {"Gait.c3d": 0, "PiG_Motion-FlatFoot-Full.c3d": 0, "Eb015pi.c3d":
 
 @pytest.mark.parametrize("name", list(BTK_WARNINGS))
 def test_the_btk_check_agrees_with_btk_on_the_samples(name):
-    if not (SAMPLES / name).exists():
-        pytest.skip(f"{SAMPLES / name} is absent (the shared samples are not in this checkout)")
     assert len(btk_warnings(SAMPLES / name)) == BTK_WARNINGS[name]
 
 
 @pytest.mark.parametrize("name", ["bad/Empty.c3d", "bad/bad_parameter_section.c3d"])
 def test_the_btk_check_refuses_what_btk_refuses(name):
-    if not (SAMPLES / name).exists():
-        pytest.skip(f"{SAMPLES / name} is absent (the shared samples are not in this checkout)")
     with pytest.raises(BTKRefuses):
         btk_warnings(SAMPLES / name)
 

@@ -6,10 +6,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from folders import snapshot
+from folders import SAMPLES, snapshot
 
 REPO = Path(__file__).resolve().parents[1]
-SAMPLES = REPO.parent / "shared" / "samples"
 GOOD = 'fps = 25\nframes = 5\n[joints.left_elbow]\nkeys = [{ frame = 1, axis = "X", angle = 10 }]\n'
 
 
@@ -242,7 +241,6 @@ def test_info_pattern_matching_nothing_is_one_line(tmp_path):
                    "no point label matches", "--points")
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="../shared/samples is not beside this clone")
 def test_info_prints_each_warning_on_stderr():
     result = run("info", SAMPLES / "quirks" / "TYPE-2.C3D")
     assert result.returncode == 0
@@ -251,7 +249,6 @@ def test_info_prints_each_warning_on_stderr():
     assert any("undefined group" in line for line in lines)
 
 
-@pytest.mark.skipif(not SAMPLES.is_dir(), reason="../shared/samples is not beside this clone")
 @pytest.mark.parametrize("name", ["Empty.c3d", "badParameterOffset.c3d",
                                   "bad_parameter_section.c3d"])
 def test_info_on_damaged_files(name):

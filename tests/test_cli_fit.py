@@ -2,18 +2,16 @@
 
 import json
 import warnings
-from pathlib import Path
 
 import c3d
 import ezc3d
 import numpy as np
 import pytest
+from folders import SAMPLES
 
 from arms_animation.cli import main
 from arms_animation.core.c3d import read_c3d
 from arms_animation.core.skeleton import LABELS
-
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 
 
 def test_the_fitted_file_reads_alike_in_every_reader(trial, tmp_path, capsys):
@@ -47,8 +45,6 @@ def test_the_fitted_file_reads_alike_in_every_reader(trial, tmp_path, capsys):
 
 def test_joints_left_out_have_residual_minus_one(tmp_path, capsys):
     path = SAMPLES / "Gait.c3d"
-    if not path.exists():
-        pytest.skip(f"{path} is absent")
     out = tmp_path / "gait.c3d"
     assert main(["fit", str(path), "--output", str(out), "--refine", "--fill-gaps", "5",
                  "--lowpass", "6", "--report", str(tmp_path / "r.json")]) == 0

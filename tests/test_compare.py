@@ -7,12 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from folders import SAMPLES
 
 REPO = Path(__file__).resolve().parents[1]
-SAMPLES = REPO.parent / "shared" / "samples"
 PIG = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
-needs_samples = pytest.mark.skipif(not PIG.is_file(), reason="../shared/samples is not beside "
-                                   "this clone")
 
 
 def run(*args):
@@ -20,7 +18,6 @@ def run(*args):
                           capture_output=True, text=True, timeout=300)
 
 
-@needs_samples
 def test_a_file_compared_with_itself_gives_zero(tmp_path):
     out = tmp_path / "same.json"
     result = run("compare", PIG, PIG, "--json", out, "--cycles")
@@ -33,7 +30,6 @@ def test_a_file_compared_with_itself_gives_zero(tmp_path):
     assert "LElbowAngles" in result.stdout
 
 
-@needs_samples
 def test_a_recording_and_its_fit_compare_cycle_by_cycle(tmp_path):
     """The fitted file keeps the recording's EVENT foot strikes, so --cycles works on it."""
     fitted = tmp_path / "fitted.c3d"
@@ -46,7 +42,6 @@ def test_a_recording_and_its_fit_compare_cycle_by_cycle(tmp_path):
     assert max(figures["angles"]["LElbowAngles"]["rms_deg"]) < 2.0
 
 
-@needs_samples
 def test_a_shifted_copy_differs_by_the_shift(tmp_path):
     from arms_animation.core import compare
 
@@ -60,7 +55,6 @@ def test_a_shifted_copy_differs_by_the_shift(tmp_path):
     assert "positions" not in figures  # no joint centres on one side
 
 
-@needs_samples
 def test_plots_one_png_per_joint(tmp_path):
     pytest.importorskip("matplotlib")
     result = run("compare", PIG, PIG, "--plot", tmp_path / "plots")

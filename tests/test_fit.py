@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from folders import SAMPLES
 
 from arms_animation.core import anthropometry, model, pipeline, skeleton
 from arms_animation.core import quaternion as quat
@@ -13,7 +14,6 @@ from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.fit import fit, fit_centres
 from arms_animation.core.joint_centres import JointCentres
 
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
 AT = skeleton.INDEX
 
 
@@ -182,8 +182,6 @@ def test_a_file_of_our_own_labels_fits_back_to_its_positions(tmp_path):
 
 def sample(name):
     path = SAMPLES / name
-    if not path.exists():
-        pytest.skip(f"{path} is absent (the shared samples sit beside the repository)")
     return read_c3d(path)
 
 

@@ -4,11 +4,9 @@ import json
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
-
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
+from folders import SAMPLES
 
 
 def run(*args):
@@ -28,8 +26,6 @@ def test_a_fit_of_a_file_generate_wrote_reports_nothing_out_of_range(tmp_path, m
 
 def test_every_reported_violation_reads_as_one(tmp_path):
     gait = SAMPLES / "Gait.c3d"
-    if not gait.exists():
-        pytest.skip(f"the sample {gait} is not here")
     result = run("fit", gait, "-o", tmp_path / "f.c3d")
     assert result.returncode == 0, result.stderr
     lines = [line for line in result.stdout.splitlines() if line.startswith("out of range")]
@@ -46,8 +42,6 @@ def test_the_table_says_what_was_filled_filtered_and_clamped(tmp_path):
     assert "gaps of up to 3 frames filled: 0 samples" in result.stdout
     assert "low-pass 6 Hz" in result.stdout
     gait = SAMPLES / "Gait.c3d"
-    if not gait.exists():
-        pytest.skip(f"the sample {gait} is not here")
     for clamp, said in (((), False), (("--clamp",), True)):
         out = run("fit", gait, "-o", tmp_path / "f.c3d", *clamp).stdout.splitlines()
         lines = [line for line in out if line.startswith("out of range")]

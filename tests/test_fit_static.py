@@ -2,11 +2,8 @@
 
 import subprocess
 import sys
-from pathlib import Path
 
-import pytest
-
-SAMPLES = Path(__file__).resolve().parents[1].parent / "shared" / "samples"
+from folders import SAMPLES
 
 
 def run(*args):
@@ -16,9 +13,6 @@ def run(*args):
 
 def samples(*names):
     paths = [SAMPLES / name for name in names]
-    missing = [path for path in paths if not path.exists()]
-    if missing:
-        pytest.skip(f"the sample {missing[0]} is not here")
     return paths
 
 

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from folders import SAMPLES
 
 from arms_animation.core import joint_centres as jc
 from arms_animation.core.c3d import Recording, read_c3d, write_c3d
@@ -14,7 +15,6 @@ from arms_animation.core.pipeline import build
 from arms_animation.core.skeleton import INDEX, LABELS, NODES
 
 REPO = Path(__file__).resolve().parents[1]
-SAMPLES = REPO.parent / "shared" / "samples"
 MAPPING = REPO / "docs" / "examples" / "dynamic-mapping.toml"
 LIMBS = [n for n in NODES if n not in ("back", "neck", "head")]
 # Plug-in Gait's own outputs for each limb joint centre (SPEC 11).
@@ -24,8 +24,6 @@ OUTPUTS = {"hip": "FEP", "knee": "FEO", "ankle": "TIO", "shoulder": "CLO", "elbo
 
 def _sample(name: str) -> Recording:
     path = SAMPLES / name
-    if not path.exists():
-        pytest.skip(f"{path} is absent (the shared samples are not beside this clone)")
     return read_c3d(path)
 
 

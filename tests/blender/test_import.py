@@ -11,6 +11,7 @@ import pytest
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 ezc3d = pytest.importorskip("ezc3d")
 
+from folders import SAMPLES  # noqa: E402
 from ui_stub import drawn, menu_entries  # noqa: E402
 
 from arms_animation.addon.armature import find_models, rest_heads  # noqa: E402
@@ -25,9 +26,7 @@ from arms_animation.core.model import neutral_positions, positions  # noqa: E402
 from arms_animation.core.pipeline import build  # noqa: E402
 from arms_animation.core.skeleton import NODES  # noqa: E402
 
-SAMPLES = Path(__file__).resolve().parents[2].parent / "shared" / "samples"
 PIG = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
-needs_pig = pytest.mark.skipif(not PIG.exists(), reason=f"sample {PIG.name} is absent")
 
 
 def walking(first_frame: int = 10):
@@ -130,7 +129,6 @@ def test_a_file_that_is_not_c3d_is_one_line_and_changes_nothing(scene, tmp_path)
     assert find_models(scene) == [] and len(bpy.data.objects) == 0
 
 
-@needs_pig
 def test_an_imported_recording_matches_the_fit(scene, tmp_path):
     import json
 
