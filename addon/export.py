@@ -25,7 +25,7 @@ from ..core.errors import ArmsAnimationError
 from ..core.model import positions
 from ..core.skeleton import NODES, PARENT_INDEX
 from . import compat
-from .armature import rest_heads, rest_rotations
+from .armature import rest_heads, rest_rotations, stature_of
 from .keying import scene_fps
 
 _CHANNEL = re.compile(r'pose\.bones\["([^"]+)"\]\.(rotation_quaternion|location)')
@@ -89,7 +89,7 @@ def positions_from_fcurves(obj: bpy.types.Object, curves: dict[tuple[str, str, i
     articulations[..., 1:] = quat.rotate(rest_rotations(obj), rotation[..., 1:])
     articulations /= np.linalg.norm(articulations, axis=-1, keepdims=True)
     heads = rest_heads(obj)
-    offsets = heads - heads[np.maximum(PARENT_INDEX, 0)]  # the root's: zero
+    offsets = rest_offsets(heads)
     location = np.empty((len(frames), 3))
     root = obj.pose.bones[NODES[0]]
     for channel in range(3):
@@ -99,6 +99,11 @@ def positions_from_fcurves(obj: bpy.types.Object, curves: dict[tuple[str, str, i
     local = positions(articulations, offsets, heads[0] + location @ matrix.T)
     world = np.array(obj.matrix_world)
     return local @ world[:3, :3].T + world[:3, 3]
+
+
+def rest_offsets(heads: np.ndarray) -> np.ndarray:
+    """Each node's offset from its parent, from the rest heads; the root's is zero."""
+    return heads - heads[np.maximum(PARENT_INDEX, 0)]
 
 
 def sample(curve: bpy.types.FCurve, frames: np.ndarray) -> np.ndarray:
@@ -172,15 +177,20 @@ def export_c3d(scene: bpy.types.Scene, obj: bpy.types.Object, path: str | Path) 
 
     The file's first frame is the scene's first. Its screen axes are the
     recording's for an imported model that still stands in its lab's frame
-    (object not turned), else Blender's (+X, +Z up).
+    (object not turned), else Blender's (+X, +Z up). What Blender shows is the
+    joints' positions: the animation written carries no articulations of its own.
     """
-    from ..core.c3d import write_c3d
+    from ..core.pipeline import Animation
+    from ..core.writers.c3d import write_animation
 
     positions_ = sample_positions(scene, obj)
     screen = ("+X", "+Z")
     turned = not np.allclose(np.array(obj.matrix_world)[:3, :3], np.eye(3), atol=1e-9)
     if SCREEN_KEY in obj and not turned:
         screen = tuple(str(axis) for axis in obj[SCREEN_KEY])
-    write_c3d(str(path), positions_, scene_fps(scene), first_frame=scene.frame_start,
-              screen=screen)
+    shown = Animation(obj.name, scene_fps(scene), stature_of(obj),
+                      np.full((*positions_.shape[:2], 4), np.nan), positions_,
+                      rest_offsets(rest_heads(obj)),
+                      first_frame=scene.frame_start, screen=screen)
+    write_animation(str(path), shown)
     return positions_.shape[0]

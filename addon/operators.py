@@ -230,6 +230,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
         return _in_mode(context, ("OBJECT",))
 
     def run(self, context):
+        from ..core.fit_options import FitOptions
         from .recording import import_recording
 
         if self.markers == "FILE":
@@ -240,20 +241,21 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
         else:
             markers = self.markers.lower().replace("_", "-")
         path = bpy.path.abspath(self.filepath)
-        _, result = import_recording(
-            context.scene, path, markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
+        options = FitOptions(
+            markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
             lowpass=self.lowpass, clamp=self.clamp,
             static=bpy.path.abspath(self.static) if self.static else None,
-            marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None,
-            show_markers=self.show_markers, z_up=self.z_up)
-        for warning in result.report.get("warnings", ()):
+            marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None)
+        _, result = import_recording(context.scene, path, options,
+                                     show_markers=self.show_markers, z_up=self.z_up)
+        for warning in result.warnings:
             self.report({"WARNING"}, warning)
         vertical = result.animation.screen[1]
         if self.z_up and vertical.upper() != "+Y":
             self.report({"WARNING"}, f"the lab's vertical is {vertical} (POINT:Y_SCREEN), "
                                      "not +Y: nothing turned")
-        rmse = result.report.get("rmse_mm")
-        error = f", RMSE {rmse:.1f} mm" if isinstance(rmse, (int, float)) else ""
+        rmse = result.report.rmse_mm
+        error = "" if rmse is None else f", RMSE {rmse:.1f} mm"
         self.report({"INFO"}, f"{path}: {result.animation.frames} frames at "
                               f"{result.animation.fps:g} fps{error}")
         return {"FINISHED"}

@@ -16,11 +16,14 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
 
 import bpy
 import numpy as np
 
+from ..core.fit_options import FitOptions
+from ..core.fit_report import FitReport
 from ..core.pipeline import Animation
 from . import compat
 from .armature import (
@@ -45,13 +48,11 @@ STAGE_FRAMES = 200  # frames sampled to frame the camera on every model
 _CONSTANT = bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items["CONSTANT"].value
 
 
-def import_recording(scene: bpy.types.Scene, path: str | Path, *, markers: str = "auto",
-                     refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
-                     clamp: bool = False, static: str | Path | None = None,
-                     marker_diameter: float | None = None, show_markers: bool = False,
+def import_recording(scene: bpy.types.Scene, path: str | Path,
+                     options: FitOptions | None = None, *, show_markers: bool = False,
                      z_up: bool = False):
-    """Read, fit (``core.fit.fit``, the function behind ``arms-animation fit``, with its
-    defaults) and key ``path`` as a new model; returns ``(model, FitResult)``.
+    """Read, fit (``core.fit.fit``, the entry behind ``arms-animation fit``) and key
+    ``path`` as a new model; returns ``(model, FitResult)``.
 
     The core reads and fits everything before Blender data is touched, so a
     file it refuses changes nothing.
@@ -60,9 +61,7 @@ def import_recording(scene: bpy.types.Scene, path: str | Path, *, markers: str =
     from ..core.fit import fit
 
     recording = read_c3d(str(path))
-    standing = None if static is None else read_c3d(str(static))
-    result = fit(recording, markers=markers, static=standing, marker_diameter=marker_diameter,
-                 refine=refine, fill_gaps=fill_gaps, lowpass=lowpass, clamp=clamp)
+    result = fit(recording, options)
     model = add_recording_model(scene, result.animation, result.report,
                                 name=Path(path).stem, source=str(path))
     if z_up and result.animation.screen[1].upper() == "+Y":  # the file's, or a mapping's up
@@ -74,13 +73,17 @@ def import_recording(scene: bpy.types.Scene, path: str | Path, *, markers: str =
     return model, result
 
 
-def add_recording_model(scene: bpy.types.Scene, animation: Animation, report: dict,
-                        name: str, source: str) -> bpy.types.Object:
-    """A new model from a fitted animation: armature from its offsets, figure, keys, report."""
+def add_recording_model(scene: bpy.types.Scene, animation: Animation,
+                        report: FitReport | Mapping | None, name: str,
+                        source: str) -> bpy.types.Object:
+    """A new model from a fitted animation: armature from its offsets, figure, keys, report
+    (a ``FitReport``, or its JSON's contents as read back from a model)."""
     model = build_armature(scene, animation.offsets, animation.stature,
                            name=f"{MODEL_NAME}: {name}")
     model[RECORDING_KEY] = source
-    model[REPORT_KEY] = json.dumps(report, default=_plain)
+    if report is not None:
+        model[REPORT_KEY] = (report.to_json() if isinstance(report, FitReport)
+                             else json.dumps(dict(report), allow_nan=False))
     model[TIMING_KEY] = [float(animation.fps), int(animation.first_frame), animation.frames]
     model[SCREEN_KEY] = list(animation.screen)
     build_figure(model, animation.stature)
@@ -92,18 +95,10 @@ def add_recording_model(scene: bpy.types.Scene, animation: Animation, report: di
 
 
 def report_of(model: bpy.types.Object) -> dict | None:
-    """The fit's report stored on an imported model, or None for a synthetic one."""
+    """The fit's report stored on an imported model (its JSON's contents), or None for a
+    synthetic one."""
     text = model.get(REPORT_KEY)
     return json.loads(text) if text else None
-
-
-def _plain(value):
-    """JSON for the numpy scalars and arrays a report may hold."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return str(value)
 
 
 def add_markers(model: bpy.types.Object, labels, types, points: np.ndarray,

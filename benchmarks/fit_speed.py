@@ -28,6 +28,7 @@ from arms_animation.core import anthropometry, model  # noqa: E402
 from arms_animation.core import quaternion as quat  # noqa: E402
 from arms_animation.core.c3d import read_c3d, write_c3d  # noqa: E402
 from arms_animation.core.fit import fit  # noqa: E402
+from arms_animation.core.fit_options import FitOptions  # noqa: E402
 from arms_animation.core.joint_centres import joint_centres  # noqa: E402
 
 TRIAL = Path(__file__).resolve().parents[1] / "tests" / "data" / \
@@ -58,7 +59,7 @@ def cpu(fn, repeats: int = 3) -> float:
 
 def pipeline(path: Path) -> None:
     frames = read_c3d(path).frames
-    print(f"recording: {frames:,} frames, markers {fit(read_c3d(path)).report['markers']}")
+    print(f"recording: {frames:,} frames, markers {fit(read_c3d(path)).report.markers}")
     for clock, timer in (("wall", best), ("CPU", cpu)):
         print(f"-- {clock} time")
         steps(path, frames, timer)
@@ -68,7 +69,7 @@ def steps(path: Path, frames: int, timer) -> None:
     reading = timer(lambda: read_c3d(path), 3)
     centres = timer(lambda: joint_centres(read_c3d(path)), 3)
     closed = timer(lambda: fit(read_c3d(path)), 3)
-    refined = timer(lambda: fit(read_c3d(path), refine=True), 2)
+    refined = timer(lambda: fit(read_c3d(path), FitOptions(refine=True)), 2)
     print(f"read only (baseline)          {rate(frames, reading)}")
     print(f"read + joint centres          {rate(frames, centres)}  ({centres / reading:.1f}x read)")
     print(f"read + centres + closed form  {rate(frames, closed)}  ({closed / reading:.1f}x read)"

@@ -12,14 +12,13 @@ import csv
 import functools
 import glob
 import io
-import json
-import math
 import os
 import sys
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 
 from ..core.errors import ArmsAnimationError
+from ..core.fit_options import FitOptions
 from ..core.paths import check_output_dir, make_output_dir, write_atomic
 
 COLUMNS = ("file", "status", "frames", "fitted_frames", "rmse_mm", "markers", "error")
@@ -214,82 +213,37 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
     return 0
 
 
-FIT_OPTIONS = ("markers", "static", "marker_diameter", "refine", "fill_gaps", "lowpass", "clamp")
 SINGLE_FILE = ("output", "report", "motion_out", "plot")
 
 
-def from_args(args) -> int:
+def from_args(args, options: FitOptions) -> int:
     """``fit DIR_OR_GLOB ... --output-dir OUT``: the ``fit`` command's options, every file."""
     given = [name for name in SINGLE_FILE if getattr(args, name, None)]
     if given:
         raise ArmsAnimationError(f"--{given[0].replace('_', '-')} is for one recording; with "
                                  "--output-dir each gets OUT/NAME.c3d and OUT/NAME.json")
-    options = {name: getattr(args, name) for name in FIT_OPTIONS if hasattr(args, name)}
-    angles = bool(getattr(args, "angles", False))
     patterns = args.recording if isinstance(args.recording, list) else [args.recording]
-    return run(patterns, args.output_dir, lambda folder: fit_worker(folder, options, angles),
+    return run(patterns, args.output_dir, lambda folder: fit_worker(folder, options),
                jobs=args.jobs, scheduler=args.scheduler)
 
 
-def fit_worker(out_dir: Path, options: dict | None = None, angles: bool = False) -> Worker:
+def fit_worker(out_dir: Path, options: FitOptions | None = None) -> Worker:
     """The worker that fits one file into ``out_dir``: picklable, for processes and Dask."""
-    return functools.partial(fit_file, out_dir=out_dir, options=dict(options or {}),
-                             angles=angles)
+    return functools.partial(fit_file, out_dir=out_dir, options=options or FitOptions())
 
 
-def fit_file(file: Path, out_dir: Path, options: dict, angles: bool = False) -> dict:
+def fit_file(file: Path, out_dir: Path, options: FitOptions) -> dict:
     """Fit one recording into ``out_dir`` (NAME.c3d, NAME.json); its summary row."""
-    from ..core.c3d import read_c3d
     from ..core.fit import fit
+    from ..core.writers.c3d import write_animation
 
-    options = dict(options)
-    if options.get("static"):
-        options["static"] = read_c3d(options["static"])
-    result = fit(read_c3d(file), **options)
+    result = fit(file, options)
     target = (out_dir / file.name).with_suffix(".c3d")
-    write_fitted(result, target, angles)
-    write_report(result.report, target.with_suffix(".json"))
+    write_animation(target, result.animation, angles=options.angles)
+    write_atomic(target.with_suffix(".json"), result.report.to_json())
     report = result.report
-    return {"frames": report["frames"], "fitted_frames": report["fitted_frames"],
-            "rmse_mm": _rounded(report.get("rmse_mm")), "markers": report["markers"]}
-
-
-def write_fitted(result, target: Path, angles: bool = False) -> None:
-    """The fitted animation as C3D: the recording's rate, first frame and screen axes."""
-    import numpy as np
-
-    from ..core.c3d import write_c3d
-
-    animation = result.animation
-    points = animation.positions
-    if animation.valid is not None:
-        points = np.where(animation.valid[..., None], points, np.nan)
-    extra = {}
-    if angles:
-        from ..core.angles import clinical_angles
-
-        extra["angles"] = clinical_angles(animation.articulations, up=animation.screen[1])
-    write_c3d(target, points, animation.fps, first_frame=animation.first_frame,
-              screen=animation.screen, events=animation.events, **extra)
-
-
-def write_report(report: dict, path: Path) -> None:
-    """The report as JSON, written whole or not at all."""
-    text = json.dumps(_plain(report), indent=2, allow_nan=False) + "\n"
-    write_atomic(path, text)
-
-
-def _plain(value):
-    """numpy scalars and arrays as JSON numbers and lists; NaN (nothing measured) as null."""
-    if hasattr(value, "tolist"):
-        value = value.tolist()
-    if isinstance(value, dict):
-        return {str(key): _plain(item) for key, item in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(item) for item in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+    return {"frames": report.frames, "fitted_frames": report.fitted_frames,
+            "rmse_mm": _rounded(report.rmse_mm), "markers": report.markers}
 
 
 def _rounded(value) -> float | str:

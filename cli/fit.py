@@ -15,6 +15,8 @@ import sys
 from pathlib import Path
 
 from ..core.errors import ArmsAnimationError
+from ..core.fit_options import FitOptions
+from ..core.fit_report import FitReport
 from . import batch, fit_extras
 
 
@@ -49,11 +51,12 @@ def add(commands) -> None:
 
 
 def run(args: argparse.Namespace) -> int | None:
+    options = options_from(args)  # every option checked before any file is read
     if args.output_dir:
-        return batch.from_args(args)
-    from ..core.c3d import read_c3d
+        return batch.from_args(args, options)
     from ..core.fit import fit
-    from ..core.paths import check_output_path
+    from ..core.paths import check_output_path, write_atomic
+    from ..core.writers.c3d import write_animation
 
     if len(args.recording) > 1:
         raise ArmsAnimationError(f"{len(args.recording)} recordings given: fit one at a time, "
@@ -68,21 +71,25 @@ def run(args: argparse.Namespace) -> int | None:
     if args.report:
         check_output_path(args.report, ".json", option="report")
     fit_extras.check(args)
-    recording = read_c3d(args.recording[0])
-    static = read_c3d(args.static) if args.static else None
-    result = fit(recording, markers=args.markers, static=static,
-                 marker_diameter=args.marker_diameter, refine=args.refine,
-                 fill_gaps=args.fill_gaps, lowpass=args.lowpass, clamp=args.clamp)
-    for warning in result.report["warnings"]:
+    result = fit(args.recording[0], options)
+    for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    batch.write_fitted(result, output, args.angles)
+    write_animation(output, result.animation, angles=options.angles)
     if args.report:
-        batch.write_report(result.report, Path(args.report))
+        write_atomic(Path(args.report), result.report.to_json())
     lines = fit_extras.write(args, result, title=Path(args.recording[0]).name)
     print(table(result.report, output))
     for line in lines:
         print(line)
     return None
+
+
+def options_from(args: argparse.Namespace) -> FitOptions:
+    """The fit's options as the command line gave them."""
+    return FitOptions(markers=args.markers, static=args.static,
+                      marker_diameter=args.marker_diameter, refine=args.refine,
+                      fill_gaps=args.fill_gaps, lowpass=args.lowpass, clamp=args.clamp,
+                      angles=args.angles)
 
 
 def _not_an_input(args: argparse.Namespace) -> None:
@@ -99,36 +106,35 @@ def _not_an_input(args: argparse.Namespace) -> None:
                                          "output file", option=option)
 
 
-def table(report: dict, output: Path | str) -> str:
-    """The short table of issue 7: marker set, frames, per-joint error, segments."""
-    left_out = report["frames"] - report["fitted_frames"]
-    lines = [f"{output}: {report['fitted_frames']} of {report['frames']} frames fitted"
-             f" ({left_out} left out), marker set {report['markers']}"]
-    options = report.get("options", {})
-    if options.get("fill_gaps"):
-        lines.append(f"gaps of up to {options['fill_gaps']} frames filled: "
-                     f"{report.get('filled_samples', 0)} samples")
-    if options.get("lowpass"):
-        lines.append(f"low-pass {options['lowpass']:g} Hz (4th-order zero-lag Butterworth)")
+def table(report: FitReport, output: Path | str) -> str:
+    """The short table: marker set, frames, per-joint error, segments."""
+    options = report.options
+    lines = [f"{output}: {report.fitted_frames} of {report.frames} frames fitted"
+             f" ({report.frames - report.fitted_frames} left out), marker set {report.markers}"]
+    if options.fill_gaps:
+        lines.append(f"gaps of up to {options.fill_gaps} frames filled: "
+                     f"{report.filled_samples} samples")
+    if options.lowpass:
+        lines.append(f"low-pass {options.lowpass:g} Hz (4th-order zero-lag Butterworth)")
     lines.append(f"{'joint':<6} {'RMSE mm':>8} {'max mm':>8}  rule")
-    for label, joint in report["joints"].items():
-        lines.append(f"{label:<6} {joint['rmse_mm']:8.2f} {joint['max_mm']:8.2f}  "
-                     f"{report['rules'].get(label, '')}".rstrip())
-    if report["rmse_mm"] is not None:
-        lines.append(f"RMSE {report['rmse_mm']:.2f} mm over the limb joints, "
-                     f"{report['rmse_all_mm']:.2f} mm over all")
+    for label, joint in report.joints.items():
+        lines.append(f"{label:<6} {joint.rmse_mm:8.2f} {joint.max_mm:8.2f}  "
+                     f"{report.rules.get(label, '')}".rstrip())
+    if report.rmse_mm is not None:
+        lines.append(f"RMSE {report.rmse_mm:.2f} mm over the limb joints, "
+                     f"{report.rmse_all_mm:.2f} mm over all")
     lines.append(f"{'segment':<10} {'length mm':>10} {'spread mm':>10}")
-    for name, segment in report["segments"].items():
-        spread = segment["spread_mm"]
-        lines.append(f"{name:<10} {segment['length_mm']:10.1f} "
+    for name, segment in report.segments.items():
+        spread = segment.spread_mm
+        lines.append(f"{name:<10} {segment.length_mm:10.1f} "
                      f"{'-' if spread is None else format(spread, '.1f'):>10}")
-    clamped = ", clamped" if options.get("clamp") else ""
-    for node, found in report["out_of_range"].items():
-        lines.append(f"out of range: {node} in {found['frames']} frames{clamped} (first "
-                     f"{found['first_frame']}: {found['first']})")
-    if report["left_out"]:
+    clamped = ", clamped" if options.clamp else ""
+    for node, found in report.out_of_range.items():
+        lines.append(f"out of range: {node} in {found.frames} frames{clamped} (first "
+                     f"{found.first_frame}: {found.first})")
+    if report.left_out:
         lines.append("left out: " + ", ".join(f"{label} {n} frames"
-                                              for label, n in report["left_out"].items()))
+                                              for label, n in report.left_out.items()))
     return "\n".join(lines)
 
 

@@ -31,20 +31,14 @@ def run(args: argparse.Namespace) -> None:
 
 def write(motion: str, output: Path, stature: float | None = None, fps: float | None = None,
           frames: int | None = None, clamp: bool = False, angles: bool = False) -> None:
-    from ..core.c3d import write_c3d
     from ..core.paths import check_output_path
     from ..core.pipeline import build
+    from ..core.writers.c3d import write_animation
 
     check_output_path(output)  # before the work, so a typo costs nothing
     animation = build(motion, stature=stature, fps=fps, frames=frames, clamp=clamp)
     for warning in animation.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    extra = {}
-    if angles:
-        from ..core.angles import clinical_angles
-
-        extra["angles"] = clinical_angles(animation.articulations, up=animation.screen[1])
-    write_c3d(output, animation.positions, animation.fps, first_frame=animation.first_frame,
-              screen=animation.screen, **extra)
+    write_animation(output, animation, angles=angles)
     print(f"{output}: {animation.name}, {animation.frames} frames at {animation.fps:g} fps, "
           f"stature {animation.stature:g} m" + (", with joint angles" if angles else ""))

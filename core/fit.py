@@ -11,18 +11,21 @@ plane; knees and elbows as pure X hinges, signed. The result is an ordinary
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
+import os
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from . import limits
 from . import quaternion as quat
 from .angles import anatomy
+from .c3d import Recording, read_c3d
 from .errors import ArmsAnimationError
 from .filters import fill_gaps as _fill_gaps
 from .filters import lowpass as _lowpass
-from .joint_centres import unit
+from .fit_options import FitOptions
+from .fit_report import FitReport, OutOfRange, build_report
+from .joint_centres import joint_centres, unit
 from .model import positions
 from .pipeline import Animation
 from .skeleton import CHILDREN, INDEX, LABELS, NODES
@@ -42,49 +45,56 @@ LIMB_JOINTS = tuple(n for limb in LIMBS for n in limb)  # the 12 of the error ta
 class FitResult:
     animation: Animation
     centres: object  # JointCentres: the measured joint centres
-    report: dict = field(default_factory=dict)
+    report: FitReport
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        return self.report.warnings
 
 
-def fit(recording, *, markers: str = "auto", static=None, marker_diameter: float | None = None,
-        refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
-        clamp: bool = False) -> FitResult:
-    """Fit a ``Recording``; ``static``: a standing trial of the same subject for the offsets."""
-    from .joint_centres import joint_centres
+def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None) -> FitResult:
+    """Fit a recording (a C3D path or a ``Recording``) as ``options`` say.
 
-    centres = joint_centres(recording, markers, marker_diameter)
-    static_centres = None if static is None else joint_centres(static, markers, marker_diameter)
+    The one entry of the command line, its batches and the add-on; the
+    recording's events (foot strikes ...) go on with the fitted animation.
+    """
+    options = FitOptions() if options is None else options
+    recording = _recording(source)
+    static = None if options.static is None else _recording(options.static)
+    centres = joint_centres(recording, options.markers, options.marker_diameter)
+    static_centres = None if static is None else joint_centres(
+        static, options.markers, options.marker_diameter)
     if static_centres is not None and static_centres.marker_set != centres.marker_set:
         centres = replace(centres, warnings=(*centres.warnings, (
             f"the static trial {static.path} gives the marker set {static_centres.marker_set}, "
             f"the recording {recording.path} {centres.marker_set}: the offsets taken from it may "
             "not fit this recording")))
-    options = {"markers": markers, "static": None if static is None else static.path,
-               "marker_diameter": marker_diameter}
     result = fit_centres(centres, recording.rate, first_frame=recording.first_frame,
-                       screen=(recording.x_screen, centres.up or recording.y_screen),
-                       name=recording.path,
-                       static=static_centres, refine=refine, fill_gaps=fill_gaps,
-                       lowpass=lowpass, clamp=clamp, options=options)
-    # the recording's events (foot strikes ...) go on with its fitted file
+                         screen=(recording.x_screen, centres.up or recording.y_screen),
+                         name=recording.path, static=static_centres, options=options)
     return replace(result, animation=replace(result.animation, events=recording.events()))
+
+
+def _recording(source) -> Recording:
+    return source if isinstance(source, Recording) else read_c3d(os.fspath(source))
 
 
 def fit_centres(centres, rate: float, *, first_frame: int = 1,
                 screen: tuple[str, str] = ("+X", "+Z"), name: str = "recording", static=None,
-                refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
-                clamp: bool = False, options: dict | None = None) -> FitResult:
-    """The fit of measured ``JointCentres`` (``positions`` (frames, 15, 3) m, ``forward``)."""
-    _check_options(fill_gaps, lowpass)
+                options: FitOptions | None = None) -> FitResult:
+    """The fit of measured ``JointCentres`` (``positions`` (frames, 15, 3) m, ``forward``);
+    ``static``: the standing trial's, for the offsets."""
+    options = FitOptions() if options is None else options
     measured = np.asarray(centres.positions, dtype=float)
     forward = None if centres.forward is None else np.asarray(centres.forward, dtype=float)
     warnings = list(centres.warnings)
-    work, filled = _fill_gaps(measured, fill_gaps)
+    work, filled = _fill_gaps(measured, options.fill_gaps)
     if forward is not None:
-        forward = _fill_gaps(forward, fill_gaps)[0]
-    if lowpass:
-        work = _lowpass(work, lowpass, rate)
+        forward = _fill_gaps(forward, options.fill_gaps)[0]
+    if options.lowpass:
+        work = _lowpass(work, options.lowpass, rate)
         if forward is not None:
-            forward = unit(_lowpass(forward, lowpass, rate))
+            forward = unit(_lowpass(forward, options.lowpass, rate))
     subject = from_centres(work if static is None else static.positions)
     if static is not None:
         subject = Subject(subject.offsets, subject.lengths, spread(work, subject.lengths),
@@ -93,12 +103,12 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
     articulations, root = closed_form(work, subject.offsets, forward)
     if not np.isfinite(root).all(axis=1).any():
         raise _nothing_fitted(name, measured, centres.warnings)
-    if refine:
+    if options.refine:
         from .refine import refine as _refine
 
         articulations, root = _refine(articulations, root, work, subject.offsets)
     out_of_range = _out_of_range(articulations, rate, first_frame)
-    if clamp:
+    if options.clamp:
         articulations = _clamp(articulations)
     fitted = positions(articulations, subject.offsets, root)
     valid = np.all(np.isfinite(fitted), axis=2)
@@ -109,24 +119,13 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
     if never.any() and valid.any():
         warnings.append(f"{' '.join(np.array(LABELS)[never])}: never measured in this recording, "
                         "so left out of the fitted file (residual -1)")
+    # the warnings live in the report alone
     animation = Animation(str(name), float(rate), stature(subject.offsets), articulations, fitted,
-                          subject.offsets, tuple(warnings), root=root, valid=valid,
+                          subject.offsets, root=root, valid=valid,
                           first_frame=int(first_frame), screen=tuple(screen))
-    settings = dict(options or {})
-    settings.update(refine=bool(refine), fill_gaps=int(fill_gaps), lowpass=float(lowpass),
-                    clamp=bool(clamp))
-    report = error_report(measured, fitted, subject, centres, warnings, out_of_range,
-                          settings, filled)
+    report = build_report(measured, fitted, subject, centres, warnings, out_of_range, options,
+                          filled, LIMB_JOINTS)
     return FitResult(animation, centres, report)
-
-
-def _check_options(fill_gaps, lowpass) -> None:
-    if isinstance(fill_gaps, bool) or not isinstance(fill_gaps, int | np.integer) or fill_gaps < 0:
-        raise ArmsAnimationError(f"gap fill {fill_gaps!r} must be a whole number of frames >= 0",
-                                 option="fill_gaps")
-    if not (isinstance(lowpass, int | float) and math.isfinite(lowpass) and lowpass >= 0):
-        raise ArmsAnimationError(f"low-pass cut-off {lowpass!r} must be a frequency in Hz >= 0 "
-                                 "(0: no filter)", option="lowpass")
 
 
 def closed_form(centres: np.ndarray, node_offsets: np.ndarray,
@@ -311,7 +310,7 @@ def _hinge_sign(hinge: str) -> float:
     return float(np.sign(np.cross(X, kind.rest) @ np.array(kind.front, dtype=float)))
 
 
-def _out_of_range(articulations, rate, first_frame) -> dict:
+def _out_of_range(articulations, rate, first_frame) -> dict[str, OutOfRange]:
     """Per joint: how many frames leave the textbook range, and the first of them, in words."""
     found = {}
     for i, node in enumerate(NODES):
@@ -322,8 +321,7 @@ def _out_of_range(articulations, rate, first_frame) -> dict:
         bad = rows[out] if len(rows) else rows
         if len(bad):
             words = limits.violations(node, articulations[bad[:1], i], limits.FIT_TOLERANCE)[0]
-            found[node] = {"frames": int(len(bad)), "first_frame": int(bad[0]) + first_frame,
-                           "first": words}
+            found[node] = OutOfRange(int(len(bad)), int(bad[0]) + first_frame, words)
     return found
 
 
@@ -334,39 +332,6 @@ def _clamp(articulations: np.ndarray) -> np.ndarray:
         if limits.joint_range(node) is not None and len(rows):
             out[rows, i] = limits.clamp(node, out[rows, i])
     return out
-
-
-def error_report(measured, fitted, subject, centres, warnings, out_of_range, settings,
-                 filled) -> dict:
-    """The report of issue 7: per-joint and overall error (mm), segments, frames, options."""
-    distance = np.linalg.norm(fitted - measured, axis=2)  # NaN where either is missing
-    joints = {}
-    for i, label in enumerate(LABELS):
-        d = distance[:, i][np.isfinite(distance[:, i])]
-        if d.size:
-            joints[label] = {"rmse_mm": _mm(np.sqrt(np.mean(d**2))), "max_mm": _mm(d.max()),
-                             "frames": int(d.size)}
-    provided = np.isfinite(measured).all(axis=2).any(axis=0)
-    missing = ~np.all(np.isfinite(fitted), axis=2) & provided
-    limbs = distance[:, [INDEX[n] for n in LIMB_JOINTS]]
-    limbs = limbs[np.isfinite(limbs)]
-    every = distance[np.isfinite(distance)]
-    return {
-        "markers": centres.marker_set,
-        "rules": {_label(node): rule for node, rule in centres.rules.items()},
-        "approximate": sorted(_label(node) for node in centres.approximate),
-        "frames": int(len(measured)),
-        "fitted_frames": int(np.count_nonzero(~missing.any(axis=1))),
-        "left_out": {LABELS[i]: int(n) for i, n in enumerate(missing.sum(axis=0)) if n},
-        "rmse_mm": _mm(np.sqrt(np.mean(limbs**2))) if limbs.size else None,
-        "rmse_all_mm": _mm(np.sqrt(np.mean(every**2))) if every.size else None,
-        "joints": joints,
-        "segments": subject.segments(),
-        "out_of_range": out_of_range,
-        "filled_samples": int(filled),
-        "options": settings,
-        "warnings": list(warnings),
-    }
 
 
 TRUNK_LABELS = ("BACK", "LHJC", "RHJC", "NECK")
@@ -392,11 +357,3 @@ def _nothing_fitted(name: str, measured: np.ndarray, said=()) -> ArmsAnimationEr
 def _given(measured: np.ndarray) -> str:
     given = [LABELS[i] for i in range(len(LABELS)) if np.isfinite(measured[:, i]).all(axis=1).any()]
     return ", ".join(given) if given else "none of the 15"
-
-
-def _label(node: str) -> str:
-    return LABELS[INDEX[node]] if node in INDEX else node
-
-
-def _mm(metres: float) -> float:
-    return round(float(metres) * 1000.0, 3)

@@ -47,8 +47,8 @@ def test_joints_left_out_have_residual_minus_one(tmp_path, capsys):
     path = SAMPLES / "Gait.c3d"
     out = tmp_path / "gait.c3d"
     assert main(["fit", str(path), "--output", str(out), "--refine", "--fill-gaps", "5",
-                 "--lowpass", "6", "--report", str(tmp_path / "r.json")]) == 0
-    residuals = ezc3d.c3d(str(out))["data"]["meta_points"]["residuals"][0].T
+                 "--lowpass", "6", "--angles", "--report", str(tmp_path / "r.json")]) == 0
+    residuals = ezc3d.c3d(str(out))["data"]["meta_points"]["residuals"][0].T[:, :len(LABELS)]
     data = json.loads((tmp_path / "r.json").read_text())
     assert residuals.shape[0] == read_c3d(path).frames
     measured = (residuals >= 0).any(axis=0)  # Gait.c3d has no head markers: HEAD never is
@@ -56,7 +56,8 @@ def test_joints_left_out_have_residual_minus_one(tmp_path, capsys):
     left_out = (residuals[:, measured] < 0).any(axis=1).sum()
     assert left_out == data["frames"] - data["fitted_frames"] > 0
     assert data["options"] == {"markers": "auto", "static": None, "marker_diameter": None,
-                               "refine": True, "fill_gaps": 5, "lowpass": 6.0, "clamp": False}
+                               "refine": True, "fill_gaps": 5, "lowpass": 6.0, "clamp": False,
+                               "angles": True}
 
 
 @pytest.mark.parametrize("extra, words", [

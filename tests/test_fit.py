@@ -1,5 +1,7 @@
 """The fit (SPEC section 11): synthetic joint centres with known offsets and root, then samples."""
 
+import dataclasses
+import json
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +14,8 @@ from arms_animation.core.angles import clinical_angles
 from arms_animation.core.c3d import read_c3d, write_c3d
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.fit import fit, fit_centres
+from arms_animation.core.fit_options import FitOptions
+from arms_animation.core.fit_report import Segment
 from arms_animation.core.joint_centres import JointCentres
 
 AT = skeleton.INDEX
@@ -54,7 +58,7 @@ def test_a_generated_motion_is_given_back_within_a_hundredth_of_a_millimetre(nam
     result = fit_centres(centres(measured), 25.0)
     assert np.max(np.abs(result.animation.positions - measured)) < 1e-5
     assert np.allclose(result.animation.root, root, atol=1e-8)
-    assert result.report["fitted_frames"] == animation.frames and result.report["rmse_mm"] < 0.01
+    assert result.report.fitted_frames == animation.frames and result.report.rmse_mm < 0.01
 
 
 def test_any_subject_any_motion_is_given_back_with_its_segment_lengths():
@@ -63,8 +67,8 @@ def test_any_subject_any_motion_is_given_back_with_its_segment_lengths():
     assert np.max(np.abs(result.animation.positions - measured)) < 1e-5
     lengths = np.linalg.norm(result.animation.offsets, axis=1)
     assert np.allclose(lengths, np.linalg.norm(offsets, axis=1), atol=1e-9)
-    segments = result.report["segments"]
-    assert segments["LHJC-LKJC"] == {"length_mm": 410.0, "spread_mm": 0.0}
+    segments = result.report.segments
+    assert segments["LHJC-LKJC"] == Segment(length_mm=410.0, spread_mm=0.0)
     assert result.animation.valid.all()
 
 
@@ -107,18 +111,18 @@ def test_a_missing_centre_leaves_its_dependants_out_and_the_rest_fitted():
     others = [i for i in range(15) if i not in (AT["left_knee"], AT["left_ankle"])]
     assert valid[:, others].all()
     assert np.allclose(result.animation.positions[10:20, others], measured[10:20, others])
-    assert result.report["fitted_frames"] == 90
-    assert result.report["left_out"] == {"LKJC": 10, "LAJC": 10}
+    assert result.report.fitted_frames == 90
+    assert result.report.left_out == {"LKJC": 10, "LAJC": 10}
 
 
 def test_short_gaps_are_filled_when_asked_and_reported():
     measured, _ = subject_motion(frames=100)
     gappy = measured.copy()
     gappy[10:14, AT["right_elbow"]] = np.nan
-    result = fit_centres(centres(gappy), 100.0, fill_gaps=5)
-    assert result.animation.valid.all() and result.report["fitted_frames"] == 100
-    assert result.report["filled_samples"] == 4 * 3
-    assert result.report["options"]["fill_gaps"] == 5
+    result = fit_centres(centres(gappy), 100.0, options=FitOptions(fill_gaps=5))
+    assert result.animation.valid.all() and result.report.fitted_frames == 100
+    assert result.report.filled_samples == 4 * 3
+    assert result.report.options.fill_gaps == 5
 
 
 def test_the_arms_survive_a_missing_head():
@@ -135,20 +139,32 @@ def test_the_arms_survive_a_missing_head():
 def test_out_of_range_motion_is_reported_not_refused_and_clamped_when_asked():
     measured, _ = subject_motion(frames=100)  # random hips: far beyond the textbook ranges
     result = fit_centres(centres(measured), 100.0, first_frame=11)
-    report = result.report["out_of_range"]
-    assert "left_hip" in report and report["left_hip"]["frames"] > 0
-    assert report["left_hip"]["first_frame"] >= 11 and "deg" in report["left_hip"]["first"]
-    clamped = fit_centres(centres(measured), 100.0, clamp=True)
-    assert clamped.report["options"]["clamp"] is True
-    assert clamped.report["rmse_mm"] > result.report["rmse_mm"]
+    report = result.report.out_of_range
+    assert "left_hip" in report and report["left_hip"].frames > 0
+    assert report["left_hip"].first_frame >= 11 and "deg" in report["left_hip"].first
+    clamped = fit_centres(centres(measured), 100.0, options=FitOptions(clamp=True))
+    assert clamped.report.options.clamp is True
+    assert clamped.report.rmse_mm > result.report.rmse_mm
+
+
+def test_the_report_as_json_has_null_for_what_nothing_measured():
+    measured, _ = subject_motion(frames=50)
+    report = fit_centres(centres(measured), 100.0, options=FitOptions(angles=True)).report
+    unmeasured = dataclasses.replace(report, rmse_mm=float("nan"))
+    data = json.loads(unmeasured.to_json())
+    assert data["rmse_mm"] is None and data["rmse_all_mm"] == report.rmse_all_mm
+    assert data["options"]["angles"] is True and data["joints"]["LKJC"]["frames"] == 50
+    assert data["segments"]["LHJC-LKJC"] == {"length_mm": 410.0, "spread_mm": 0.0}
 
 
 def test_bad_options_are_refused_naming_the_option():
     measured, _ = subject_motion(frames=20)
     for options, option in (({"fill_gaps": -1}, "fill_gaps"), ({"lowpass": -6.0}, "lowpass"),
-                            ({"lowpass": 60.0}, "lowpass")):
+                            ({"lowpass": 60.0}, "lowpass"), ({"fill_gaps": 2.5}, "fill_gaps"),
+                            ({"marker_diameter": 14.0}, "marker_diameter"),
+                            ({"refine": "yes"}, "refine")):
         with pytest.raises(ArmsAnimationError) as error:
-            fit_centres(centres(measured), 100.0, **options)
+            fit_centres(centres(measured), 100.0, options=FitOptions(**options))
         assert error.value.option == option
 
 
@@ -156,8 +172,8 @@ def test_a_lowpass_is_applied_and_recorded():
     measured, _ = subject_motion(frames=300)
     noisy = measured + np.random.default_rng(4).normal(scale=0.003, size=measured.shape)
     plain = fit_centres(centres(noisy), 100.0)
-    smooth = fit_centres(centres(noisy), 100.0, lowpass=6.0)
-    assert smooth.report["options"]["lowpass"] == 6.0
+    smooth = fit_centres(centres(noisy), 100.0, options=FitOptions(lowpass=6.0))
+    assert smooth.report.options.lowpass == 6.0
     jitter = lambda p: np.abs(np.diff(p, 2, axis=0)).mean()  # noqa: E731
     assert jitter(smooth.animation.positions) < 0.2 * jitter(plain.animation.positions)
 
@@ -166,17 +182,17 @@ def test_refining_lowers_the_error_on_noisy_centres():
     measured, _ = subject_motion(frames=300)
     noisy = measured + np.random.default_rng(4).normal(scale=0.005, size=measured.shape)
     closed = fit_centres(centres(noisy), 100.0).report
-    refined = fit_centres(centres(noisy), 100.0, refine=True).report
-    assert refined["rmse_all_mm"] < 0.9 * closed["rmse_all_mm"]
-    assert refined["options"]["refine"] is True
+    refined = fit_centres(centres(noisy), 100.0, options=FitOptions(refine=True)).report
+    assert refined.rmse_all_mm < 0.9 * closed.rmse_all_mm
+    assert refined.options.refine is True
 
 
 def test_a_file_of_our_own_labels_fits_back_to_its_positions(tmp_path):
     animation = pipeline.build("lifting", stature=1.81)
     path = tmp_path / "ours.c3d"
     write_c3d(path, animation.positions, animation.fps)
-    result = fit(read_c3d(path), markers="joint-centres")
-    assert result.report["markers"] == "joint-centres"
+    result = fit(read_c3d(path), FitOptions(markers="joint-centres"))
+    assert result.report.markers == "joint-centres"
     assert np.max(np.abs(result.animation.positions - animation.positions)) < 1e-5
 
 
@@ -187,12 +203,12 @@ def sample(name):
 
 @pytest.mark.parametrize("refine, target", [(False, 6.0), (True, 4.0)])
 def test_the_plug_in_gait_trial_meets_the_accuracy_targets(refine, target):
-    report = fit(sample("PiG_Motion-FlatFoot-Full.c3d"), refine=refine).report
-    assert report["markers"] == "pig-outputs"  # the file's own joint centres
-    assert report["fitted_frames"] == report["frames"] == 315
-    assert report["rmse_mm"] <= target
-    assert max(joint["rmse_mm"] for joint in report["joints"].values()) <= 12.0
-    assert 0.3 < report["segments"]["LHJC-LKJC"]["length_mm"] / 1000 < 0.5
+    report = fit(sample("PiG_Motion-FlatFoot-Full.c3d"), FitOptions(refine=refine)).report
+    assert report.markers == "pig-outputs"  # the file's own joint centres
+    assert report.fitted_frames == report.frames == 315
+    assert report.rmse_mm <= target
+    assert max(joint.rmse_mm for joint in report.joints.values()) <= 12.0
+    assert 0.3 < report.segments["LHJC-LKJC"].length_mm / 1000 < 0.5
 
 
 @pytest.mark.parametrize("name", ["PiG_Motion-FlatFoot-Full.c3d",
@@ -203,8 +219,8 @@ def test_the_samples_fit_with_default_options(name):
     animation = result.animation
     assert animation.frames == recording.frames and animation.fps == recording.rate
     assert animation.first_frame == recording.first_frame
-    assert result.report["fitted_frames"] > 0.3 * recording.frames
-    assert result.report["rmse_mm"] < 12.0
+    assert result.report.fitted_frames > 0.3 * recording.frames
+    assert result.report.rmse_mm < 12.0
     kept = animation.valid
     assert np.isfinite(animation.positions[kept]).all()
     assert np.isnan(animation.positions[~kept]).all()
@@ -216,27 +232,27 @@ def test_a_joint_the_recording_never_measured_is_left_out_of_the_fitted_file():
     head = skeleton.INDEX["head"]
     assert not result.animation.valid[:, head].any()
     assert result.animation.valid[:, skeleton.INDEX["left_knee"]].any()
-    assert any(w.startswith("HEAD: never measured") for w in result.report["warnings"])
+    assert any(w.startswith("HEAD: never measured") for w in result.report.warnings)
 
 
 def test_a_static_trial_gives_the_offsets():
     motion, static = sample("PiG_Motion-FlatFoot-Full.c3d"), sample(
         "PiG_Calibration-FlatFoot-Full.c3d")
-    result = fit(motion, static=static)
+    result = fit(motion, FitOptions(static=static))
     own = fit(static)
     assert np.allclose(result.animation.offsets, own.animation.offsets)
-    assert result.report["options"]["static"] == static.path
-    assert result.report["rmse_mm"] < 10.0  # 8.8 mm: the static's lengths, not the trial's own
+    assert result.report.options.static_path() == static.path
+    assert result.report.rmse_mm < 10.0  # 8.8 mm: the static's lengths, not the trial's own
 
 
 def test_the_y_up_sample_fits_through_its_mapping_file():
     mapping = Path(__file__).resolve().parents[1] / "docs" / "examples" / "dynamic-mapping.toml"
-    result = fit(sample("dynamic.C3D"), markers=str(mapping))
+    result = fit(sample("dynamic.C3D"), FitOptions(markers=str(mapping)))
     report = result.report
-    assert report["fitted_frames"] > 100 and report["rmse_mm"] < 8.0
+    assert report.fitted_frames > 100 and report.rmse_mm < 8.0
     # the file has no POINT:Y_SCREEN; the mapping's up = "+Y" is the lab's vertical
     assert result.animation.screen == ("+X", "+Y")
-    assert any("up = +Y" in w for w in report["warnings"])
+    assert any("up = +Y" in w for w in report.warnings)
     pelvis = clinical_angles(result.animation.articulations, up=result.animation.screen[1])
     tilt = np.nanmedian(pelvis["LPelvisAngles"][:, 0])
     assert abs(tilt) < 10.0  # upright, not the 90 deg a Z-up reading gives
@@ -248,7 +264,7 @@ def test_the_refinement_reaches_scipys_least_squares_optimum():
     measured, _ = subject_motion(frames=6, seed=3)
     noisy = measured + np.random.default_rng(8).normal(scale=0.01, size=measured.shape)
     closed = fit_centres(centres(noisy), 100.0).animation
-    refined = fit_centres(centres(noisy), 100.0, refine=True).animation
+    refined = fit_centres(centres(noisy), 100.0, options=FitOptions(refine=True)).animation
     balls = [AT[n] for n in ("back", "neck", "left_hip", "right_hip", "left_shoulder",
                              "right_shoulder")]
     hinges = [AT[n] for n in ("left_knee", "right_knee", "left_elbow", "right_elbow")]
