@@ -6,6 +6,7 @@ nothing behind.
 A Blender older than 4.2 is refused before anything is registered. The
 modules load only then, so ``addon.headless`` and ``addon.options`` import
 without ``bpy`` (the command line parses its options before Blender loads).
+No module here imports the command line (``cli``).
 """
 
 from __future__ import annotations

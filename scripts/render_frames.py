@@ -45,7 +45,7 @@ def _check_blender() -> None:
     try:
         import bpy
     except ImportError:
-        return  # headless.main says what to install
+        return  # the render command says what to install
     from arms_animation.addon.compat import check_blender  # parses on old Pythons too
     from arms_animation.core.errors import ArmsAnimationError
 
@@ -60,7 +60,7 @@ if __name__ == "__main__":
     try:
         _import_package()
         _check_blender()
-        from arms_animation.addon.headless import main
+        from arms_animation.cli.render import main
     except ImportError as error:
         print(f"error: cannot import arms_animation ({error}); "
               "run from a clone of the repository or pip install it", file=sys.stderr)
