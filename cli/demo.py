@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from ..core.errors import ArmsAnimationError
 from .generate import write
 
 
@@ -18,19 +16,11 @@ def add(commands) -> None:
 
 def run(args: argparse.Namespace) -> None:
     from ..core.motion import BUILTIN
+    from ..core.paths import make_output_dir
     from ..core.pipeline import build
 
-    out = Path(args.out)
     for name in BUILTIN:  # every check first: a bad --stature makes no folder
         build(name, stature=args.stature)
-    if out.exists() and not out.is_dir():
-        raise ArmsAnimationError(f"{out}: is a file, not a directory for the demo's files")
-    if not out.parent.is_dir():  # one level is made, never a tree (a typo must cost nothing)
-        raise ArmsAnimationError(f"{out}: its parent directory {out.parent} does not exist")
-    try:
-        out.mkdir(exist_ok=True)
-    except OSError as error:
-        raise ArmsAnimationError(f"{out}: cannot create the output directory "
-                                 f"({error.strerror or error})") from None
+    out = make_output_dir(args.out, option="out")  # one level, never a tree: typos cost nothing
     for name in BUILTIN:
         write(name, out / f"{name}.c3d", args.stature)

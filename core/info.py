@@ -12,12 +12,11 @@ from fnmatch import fnmatchcase
 
 import numpy as np
 
-from .c3d.reader import TYPES, Recording, read_c3d
+from .c3d.reader import METRES, TYPES, Recording, read_c3d
 from .errors import ArmsAnimationError
 
 _PLURAL = {"marker": "markers", "angle": "angles", "force": "forces", "moment": "moments",
            "power": "powers", "scalar": "scalars"}
-_PER_METRE = {"mm": 1000.0, "cm": 100.0, "m": 1.0}
 
 
 @dataclass(frozen=True)
@@ -62,7 +61,7 @@ def summarise(rec: Recording, pattern: str | None = None) -> C3DSummary:
         raise ArmsAnimationError(f"{rec.path}: no point label matches {pattern!r} "
                                  f"({len(rec.labels)} points)", option="points")
     xyz = rec.points[:, chosen]
-    scale = np.array([_PER_METRE[rec.point_units] if rec.types[k] == "marker" else 1.0
+    scale = np.array([1.0 / METRES[rec.point_units] if rec.types[k] == "marker" else 1.0
                       for k in chosen])
     valid = np.isfinite(xyz[:, :, 0] + xyz[:, :, 1] + xyz[:, :, 2])  # all three finite
     only = np.where(valid[..., None], xyz, np.nan)

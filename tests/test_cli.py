@@ -62,7 +62,7 @@ def test_demo_writes_both_paper_animations_that_both_readers_read_alike(tmp_path
 @pytest.mark.parametrize("args, message", [
     (["--out", "{tmp}/typo/new"], "its parent directory"),
     (["--out", "{tmp}/new", "--stature", "9"], "plausible stature"),
-    (["--out", "{tmp}/file.txt"], "is a file, not a directory"),
+    (["--out", "{tmp}/file.txt"], "exists and is not a directory"),
 ])
 def test_demo_refuses_a_bad_output_folder_or_stature_and_makes_none(tmp_path, args, message):
     (tmp_path / "file.txt").write_text("kept")

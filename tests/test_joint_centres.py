@@ -70,7 +70,10 @@ def test_harrington_hip_follows_its_regression_in_the_pelvis_frame():
     lasi, rasi, sacr = _pelvis(half_width=0.125, depth=0.15)
     left = jc.harrington_hip(lasi, rasi, sacr, "left", pelvis_width=0.25, pelvis_depth=0.15)
     right = jc.harrington_hip(lasi, rasi, sacr, "right", pelvis_width=0.25, pelvis_depth=0.15)
-    expected = np.array([-0.24 * 150 - 9.9, 0.33 * 250 + 7.3, -0.30 * 250 - 10.9]) / 1000
+    # Harrington et al. 2007 (J Biomech 40:595-602), PD 150 mm, PW 250 mm, in their axes:
+    # x (forward) -0.24 PD - 9.9 = -45.9 mm, y (up) -0.30 PW - 10.9 = -85.9 mm,
+    # z (lateral) 0.33 PW + 7.3 = 89.8 mm; here x forward, y left, z up.
+    expected = np.array([-45.9, 89.8, -85.9]) / 1000
     np.testing.assert_allclose(left, expected, atol=1e-12)
     np.testing.assert_allclose(right, expected * [1, -1, 1], atol=1e-12)
 

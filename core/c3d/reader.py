@@ -20,7 +20,7 @@ TYPES = ("marker", "angle", "force", "moment", "power", "scalar")
 _TYPE_GROUPS = {"angle": ("ANGLES", "ANGLE_UNITS", "deg"), "force": ("FORCES", "FORCE_UNITS", "N"),
                 "moment": ("MOMENTS", "MOMENT_UNITS", "Nmm"),
                 "power": ("POWERS", "POWER_UNITS", "W"), "scalar": ("SCALARS", "SCALAR_UNITS", "")}
-_METRES = {"mm": 0.001, "cm": 0.01, "m": 1.0}
+METRES = {"mm": 0.001, "cm": 0.01, "m": 1.0}  # metres in one unit of POINT:UNITS
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,13 @@ def _strings(s: C3DStructure, group: str, base: str) -> list[str]:
     return out
 
 
+def _labels(s: C3DStructure, group: str, count: int) -> list[str]:
+    """GROUP:LABELS for ``count`` points or channels; a blank or missing one is ``uname*N``."""
+    given = [lab.strip() for lab in _strings(s, group, "LABELS")[:count]]
+    given += [""] * (count - len(given))
+    return [lab or f"uname*{k + 1}" for k, lab in enumerate(given)]
+
+
 def _first_string(s: C3DStructure, group: str, name: str) -> str | None:
     values = _strings(s, group, name)
     return values[0].strip() if values else None
@@ -127,7 +134,7 @@ def _unique(labels: list[str], warnings: list[str]) -> list[str]:
 def _point_units(given: str | None, warnings: list[str]) -> str:
     """POINT:UNITS as mm, cm or m; empty is mm, and a cut-short word (FP1's 'mete') is read."""
     unit = (given or "").strip().lower()
-    if unit in _METRES:
+    if unit in METRES:
         return unit
     if not unit:
         warnings.append("POINT:UNITS is empty: read as mm")
@@ -166,25 +173,20 @@ def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording
     warnings = list(s.warnings)
     n, channels = s.point_count, s.analog_channels
 
-    labels = _strings(s, "POINT", "LABELS")
-    used_labels = [lab.strip() for lab in labels[:n]]
-    used_labels = [lab or f"uname*{k + 1}" for k, lab in enumerate(used_labels)]
-    used_labels += [f"uname*{k + 1}" for k in range(len(used_labels), n)]
+    used_labels = _labels(s, "POINT", n)
     descriptions = [d.strip() for d in _strings(s, "POINT", "DESCRIPTIONS")[:n]]
     descriptions += [""] * (n - len(descriptions))
 
     units_p = _first_string(s, "POINT", "UNITS")
     point_units = _point_units(units_p, warnings if n else [])
     types, units = _types_and_units(s, used_labels, point_units)
-    to_metres = np.array([_METRES[point_units] if t == "marker" else 1.0 for t in types])
+    to_metres = np.array([METRES[point_units] if t == "marker" else 1.0 for t in types])
     try:
         xyz, residuals, analog = read_data(s, to_metres, zero_is_gap, warnings)
     except OSError as exc:
         raise ArmsAnimationError(f"{s.path}: cannot be read ({exc.strerror or exc})") from None
 
-    analog_labels = [lab.strip() for lab in _strings(s, "ANALOG", "LABELS")[:channels]]
-    analog_labels = [lab or f"uname*{k + 1}" for k, lab in enumerate(analog_labels)]
-    analog_labels += [f"uname*{k + 1}" for k in range(len(analog_labels), channels)]
+    analog_labels = _labels(s, "ANALOG", channels)
     analog_units = [u.strip() for u in _strings(s, "ANALOG", "UNITS")[:channels]]
     analog_units += [""] * (channels - len(analog_units))
 

@@ -31,7 +31,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..errors import ArmsAnimationError
-from ..paths import check_output_path
+from ..paths import check_output_path, file_mode
 from ..skeleton import DESCRIPTIONS, LABELS
 from .ezc3d_traps import HEADER_FRAME_LIMIT, padding, sections
 from .format import BLOCK, inspect_c3d
@@ -94,7 +94,7 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
             _write_frames(fh, pos, angle_values)
             fh.write(padding(fh.tell(), frames, first_frame))
         _verify(tmp, target, frames, len(labels) + len(angle_labels), fps, first_frame)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a C3D is an ordinary file
+        os.chmod(tmp, file_mode())  # mkstemp makes 0600; a C3D is an ordinary file
         os.replace(tmp, target)
     except OSError as exc:
         raise ArmsAnimationError(f"{target}: could not write ({exc.strerror or exc})") \
@@ -128,12 +128,6 @@ def _fill(out: np.ndarray, values: np.ndarray, scale: float) -> None:
     np.multiply(values, scale, out=out[..., :3], casting="same_kind")
     out[..., :3][invalid] = 0.0
     out[..., 3] = np.where(invalid, -1.0, 0.0)
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
 
 
 def _verify(tmp: str, target: str, frames: int, points: int, fps: float,
