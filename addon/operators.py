@@ -111,10 +111,9 @@ class ARMS_ANIMATION_OT_animate(_Guarded, bpy.types.Operator):
         if self.missing_model(context):
             return {"CANCELLED"}
         if self.motion == "FILE":
-            if not self.filepath:
-                self.report({"ERROR"}, "choose a motion file first")
+            source = _chosen_file(self, self.filepath, "a motion file")
+            if source is None:
                 return {"CANCELLED"}
-            source = bpy.path.abspath(self.filepath)
         else:
             source = self.motion  # BENDING or LIFTING: the core knows the built-ins by name
         animation = animate(context.scene, source, self.clamp)
@@ -123,6 +122,14 @@ class ARMS_ANIMATION_OT_animate(_Guarded, bpy.types.Operator):
         self.report({"INFO"}, f"{animation.name}: {animation.frames} frames at "
                               f"{animation.fps:g} fps")
         return {"FINISHED"}
+
+
+def _chosen_file(operator, path: str, what: str) -> str | None:
+    """The absolute path of a file property, or None (and an ERROR report) if it is empty."""
+    if not path:
+        operator.report({"ERROR"}, f"choose {what} first")
+        return None
+    return bpy.path.abspath(path)
 
 
 class ARMS_ANIMATION_OT_export_c3d(_Guarded, bpy.types.Operator, ExportHelper):
@@ -234,10 +241,9 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
         from .recording import import_recording
 
         if self.markers == "FILE":
-            if not self.mapping:
-                self.report({"ERROR"}, "choose a mapping file first")
+            markers = _chosen_file(self, self.mapping, "a mapping file")
+            if markers is None:
                 return {"CANCELLED"}
-            markers = bpy.path.abspath(self.mapping)
         else:
             markers = self.markers.lower().replace("_", "-")
         path = bpy.path.abspath(self.filepath)

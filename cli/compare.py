@@ -17,6 +17,7 @@ _COMPONENTS = ("x: flexion (+) / extension", "y: abduction (+) / adduction",
 
 
 def add(commands) -> None:
+    # argparse declarations: alike in shape across the commands by nature
     p = commands.add_parser("compare", help="joint-angle and joint-position differences of two "
                             "C3D files")
     p.add_argument("first", metavar="A.c3d")

@@ -19,6 +19,8 @@ from .fit_options import FitOptions
 from .skeleton import INDEX, LABELS, PARENT_INDEX
 
 
+# JointError, Segment and OutOfRange are alike in shape (a few numbers, frozen): records of
+# the report's JSON objects, each its own type so a field is named, not looked up by a string.
 @dataclass(frozen=True)
 class JointError:
     """A joint's distance from its measured centre over the frames both exist, in mm."""

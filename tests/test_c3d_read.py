@@ -14,6 +14,7 @@ from arms_animation.core.c3d import read_c3d
 from arms_animation.core.errors import ArmsAnimationError
 
 # What BTK reads from each sample (samples/README.md): points, frames, first frame, rate.
+# A table of data: its rows are alike in shape by nature.
 BTK = {
     "Gait.c3d": (33, 487, 1, 100),
     "PiG_Motion-FlatFoot-Full.c3d": (193, 315, 148, 100),

@@ -436,6 +436,7 @@ def _frames(p: str, params: dict, first: int, last: int, warnings: list[str]) ->
     """First frame and frame count, by SPEC section 10's order of precedence."""
     trial, point = params.get("TRIAL", {}), params.get("POINT", {})
     start, end = _words32(trial.get("ACTUAL_START_FIELD")), _words32(trial.get("ACTUAL_END_FIELD"))
+    # the first and the last frame follow mirrored rules: parallel by nature, kept side by side
     if start is not None and start != first:
         if first != _LONG:
             warnings.append(f"header's first frame {first} and TRIAL:ACTUAL_START_FIELD {start} "
