@@ -1,7 +1,7 @@
 """The fit's report: per-joint error, segments, frames, options, as typed values.
 
-One report for the table the command line prints, the JSON file ``--report``
-writes, a batch's summary row and the add-on's panel. Its JSON (``to_json``)
+One report for the table the command line prints, the report's JSON file,
+a batch's summary row and the add-on's panel. Its JSON (``to_json``)
 is an interface users read: the keys are documented in ``docs/fitting.md``,
 and a number nothing measured is ``null`` (JSON has no NaN).
 """
