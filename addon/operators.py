@@ -11,6 +11,7 @@ from bpy.props import (
 )
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
+from ..core.marker_sets import MARKER_SETS
 from .properties import (
     clamp_property,
     filepath_property,
@@ -184,13 +185,11 @@ class ARMS_ANIMATION_OT_aim_camera(_Guarded, bpy.types.Operator):
         return {"FINISHED"}
 
 
-MARKER_SETS = (
-    ("AUTO", "Automatic", "Recognise the marker set from the labels"),
-    ("JOINT_CENTRES", "Joint centres", "Our own 15 labels (a file arms-animation wrote)"),
-    ("PIG_OUTPUTS", "Plug-in Gait outputs", "The joint centres Vicon Nexus wrote in the file"),
-    ("PLUG_IN_GAIT", "Plug-in Gait markers", "Plug-in Gait markers and PROCESSING measurements"),
-    ("MIDPOINTS", "Medial and lateral", "Midpoints of medial and lateral landmarks"),
-    ("LATERAL", "Single lateral", "Single lateral markers (approximate centres)"),
+# The dropdown's items come from the core's table of marker sets: the identifier is the
+# name the fit takes, so a new set appears here without an edit.
+MARKER_SET_ITEMS = (
+    ("auto", "Automatic", "Recognise the marker set from the labels"),
+    *((s.name, s.label, s.description) for s in MARKER_SETS.values()),
     ("FILE", "Mapping file", "Your own mapping file (TOML)"),
 )
 
@@ -203,7 +202,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
 
     filename_ext = ".c3d"
     filter_glob: StringProperty(default="*.c3d;*.C3D", options={"HIDDEN"})
-    markers: EnumProperty(name="Marker Set", items=MARKER_SETS, default="AUTO")
+    markers: EnumProperty(name="Marker Set", items=MARKER_SET_ITEMS, default="auto")
     mapping: StringProperty(name="Mapping File", subtype="FILE_PATH", default="",
                             description="With Marker Set = Mapping file: the TOML mapping")
     refine: BoolProperty(name="Refine", default=False,
@@ -238,7 +237,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
                 return {"CANCELLED"}
             markers = bpy.path.abspath(self.mapping)
         else:
-            markers = self.markers.lower().replace("_", "-")
+            markers = self.markers
         path = bpy.path.abspath(self.filepath)
         _, result = import_recording(
             context.scene, path, markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,

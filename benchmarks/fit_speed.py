@@ -28,7 +28,7 @@ from arms_animation.core import anthropometry, model  # noqa: E402
 from arms_animation.core import quaternion as quat  # noqa: E402
 from arms_animation.core.c3d import read_c3d, write_c3d  # noqa: E402
 from arms_animation.core.fit import fit  # noqa: E402
-from arms_animation.core.joint_centres import joint_centres  # noqa: E402
+from arms_animation.core.marker_sets import joint_centres  # noqa: E402
 
 TRIAL = Path(__file__).resolve().parents[1] / "tests" / "data" / \
     "PiG_Motion-FlatFoot-Full.c3d"

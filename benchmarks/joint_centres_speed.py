@@ -17,7 +17,7 @@ import numpy as np
 from timing import best
 
 from arms_animation.core.c3d import read_c3d
-from arms_animation.core.joint_centres import joint_centres
+from arms_animation.core.marker_sets import joint_centres
 
 SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / (
     "PiG_Motion-FlatFoot-Full.c3d")

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 from ..core.errors import ArmsAnimationError
+from ..core.marker_sets import MARKER_SETS
 from . import batch, fit_extras
 
 
@@ -26,7 +27,8 @@ def add(commands) -> None:
                    help="the fitted C3D file: our 15 joints in the recording's lab frame")
     p.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml",
                    help="which markers make the joint centres: auto (from the labels), a "
-                   "marker set's name, or a mapping file (docs/marker-sets.md)")
+                   f"marker set ({', '.join(MARKER_SETS)}), or a mapping file "
+                   "(docs/marker-sets.md)")
     p.add_argument("--static", metavar="STATIC.c3d",
                    help="take the subject's offsets from this standing trial of the subject")
     p.add_argument("--marker-diameter", type=_millimetres, metavar="MM",

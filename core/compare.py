@@ -17,6 +17,7 @@ import numpy as np
 from .angles import ANGLE_LABELS, ANGLE_SOURCES, anatomy, clinical_angles
 from .c3d import Recording, read_c3d
 from .errors import ArmsAnimationError
+from .marker_sets import joint_centres
 from .skeleton import INDEX, LABELS, MAIN_CHILD
 
 SAMPLES = 101  # 0, 1, ..., 100 % of a file or a cycle
@@ -89,8 +90,6 @@ def _own_centres(recording: Recording) -> np.ndarray | None:
 
 
 def _measured_centres(recording: Recording) -> np.ndarray | None:
-    from .joint_centres import joint_centres
-
     try:
         return np.asarray(joint_centres(recording).positions, dtype=float)
     except ArmsAnimationError:  # no usable marker set: the angles alone are compared

@@ -22,11 +22,12 @@ from .angles import anatomy
 from .errors import ArmsAnimationError
 from .filters import fill_gaps as _fill_gaps
 from .filters import lowpass as _lowpass
-from .joint_centres import unit
+from .marker_sets import JointCentres, joint_centres
 from .model import positions
 from .pipeline import Animation
 from .skeleton import CHILDREN, INDEX, LABELS, NODES
 from .subject import CLUSTERS, Subject, from_centres, spread, stature
+from .vectors import unit
 
 X, Y = np.eye(3)[0], np.eye(3)[1]
 STRAIGHT = np.radians(2.0)  # below this bend a limb's plane is undefined (SPEC 11: 2 deg best)
@@ -41,7 +42,7 @@ LIMB_JOINTS = tuple(n for limb in LIMBS for n in limb)  # the 12 of the error ta
 @dataclass(frozen=True)
 class FitResult:
     animation: Animation
-    centres: object  # JointCentres: the measured joint centres
+    centres: JointCentres  # the measured joint centres
     report: dict = field(default_factory=dict)
 
 
@@ -49,8 +50,6 @@ def fit(recording, *, markers: str = "auto", static=None, marker_diameter: float
         refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
         clamp: bool = False) -> FitResult:
     """Fit a ``Recording``; ``static``: a standing trial of the same subject for the offsets."""
-    from .joint_centres import joint_centres
-
     centres = joint_centres(recording, markers, marker_diameter)
     static_centres = None if static is None else joint_centres(static, markers, marker_diameter)
     if static_centres is not None and static_centres.marker_set != centres.marker_set:

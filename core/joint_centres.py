@@ -1,4 +1,4 @@
-"""Joint-centre rules: one small function per published rule (SPEC section 11).
+"""Joint-centre rules: one small pure function per published rule (docs/marker-sets.md).
 
 Every function takes and returns arrays of points of shape ``(..., 3)`` in
 metres (frames first), works on all frames at once and gives NaN wherever an
@@ -7,86 +7,20 @@ metres. numpy only: this also runs inside Blender, which ships no scipy.
 
 Names follow pyCGM2, so a reader can hold each function against its source:
 Plug-in Gait (Vicon's implementation of the Conventional Gait Model) and the
-regressions named after their papers.
+regressions named after their papers. Which markers feed which rule lives in
+``marker_sets``; the rules' registry (inputs, measurements, text) in ``rules``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
-
 import numpy as np
 
-if TYPE_CHECKING:
-    from .c3d import Recording
-
-# The names ``joint_centres`` accepts for ``markers`` besides "auto" and a mapping file's path.
-MARKER_SETS: tuple[str, ...] = (
-    "joint-centres", "pig-outputs", "plug-in-gait", "midpoints", "lateral",
-)
-
-
-@dataclass(frozen=True)
-class JointCentres:
-    """The 15 joint centres measured in a recording, and how each was made.
-
-    ``positions`` (frames, 15, 3) metres in the lab frame, skeleton order, NaN
-    where missing; ``rules`` node -> the rule that made it; ``approximate`` the
-    nodes made by an approximate rule; ``forward`` the thorax's unit forward
-    per frame (C7/T10 to CLAV/STRN), None when the file has no such markers.
-    """
-
-    positions: np.ndarray
-    rules: dict[str, str]
-    approximate: frozenset[str]
-    marker_set: str
-    forward: np.ndarray | None
-    warnings: tuple[str, ...]
-    up: str | None = None  # the lab's vertical a mapping file gives; None: the file's Y_SCREEN
-
-
-def joint_centres(recording: Recording, markers: str = "auto",
-                  marker_diameter: float | None = None) -> JointCentres:
-    """The 15 joint centres of ``recording`` by the best rule its markers allow, per node.
-
-    ``markers`` is "auto", one of :data:`MARKER_SETS`, or the path of a TOML
-    mapping file; ``marker_diameter`` (metres, like every length in the core)
-    overrides the file's. See ``docs/marker-sets.md``; the choice of rules
-    lives in ``marker_sets``.
-    """
-    from .marker_sets import centres_from_markers
-
-    return centres_from_markers(recording, markers, marker_diameter)
+from .vectors import midpoint, unit
 
 # Davis et al. 1991's hip-regression angles (radians), as Plug-in Gait uses them.
 DAVIS_THETA = 0.5
 DAVIS_BETA = 0.314
 
-
-def unit(v: np.ndarray) -> np.ndarray:
-    """``v / |v|`` along the last axis; NaN where ``v`` is zero or NaN."""
-    v = np.asarray(v, dtype=float)
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(n > 0, v / n, np.nan)
-
-
-def midpoint(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The point halfway between two markers: a medial/lateral pair straddles the joint's axis.
-
-    Used for the knee (femoral epicondyles), ankle (malleoli), elbow (humeral
-    epicondyles) and wrist (radial and ulnar styloids), as in CAST (Cappozzo et
-    al. 1995) and the ISB recommendations (Wu et al. 2002, 2005).
-    """
-    return (np.asarray(a, dtype=float) + np.asarray(b, dtype=float)) / 2.0
-
-
-def mean_point(*points: np.ndarray) -> np.ndarray:
-    """The mean of several markers; NaN in a frame where any of them is missing.
-
-    A mean of fewer markers would move the point, so none is taken (SPEC 11, head).
-    """
-    return np.mean(np.stack([np.asarray(p, dtype=float) for p in points]), axis=0)
 
 
 def chord(a: np.ndarray, b: np.ndarray, c: np.ndarray, delta: float) -> np.ndarray:
@@ -281,7 +215,7 @@ def rab_shoulder(acromion: np.ndarray, other_acromion: np.ndarray, up: np.ndarra
 
 
 def pelvis_back(lasi: np.ndarray, rasi: np.ndarray, sacr: np.ndarray) -> np.ndarray:
-    """The model's ``back``: half-way between mid-ASIS and mid-PSIS (or the sacrum), SPEC 11.
+    """The model's ``back``: half-way between mid-ASIS and mid-PSIS (or the sacrum).
 
     Not Plug-in Gait's PELO, the mid-hip point 92 mm away on the sample.
     """

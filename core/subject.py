@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .anthropometry import DEFAULT_STATURE, MAX_STATURE, MIN_STATURE, offsets
-from .joint_centres import unit
 from .skeleton import INDEX, LABELS, NODES, PARENT_INDEX
+from .vectors import unit
 
 # The clusters: a root, the point its z axis aims at, and the left and right points of its x.
 CLUSTERS = {

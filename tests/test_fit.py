@@ -12,7 +12,7 @@ from arms_animation.core.angles import clinical_angles
 from arms_animation.core.c3d import read_c3d, write_c3d
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.fit import fit, fit_centres
-from arms_animation.core.joint_centres import JointCentres
+from arms_animation.core.marker_sets import JointCentres
 
 AT = skeleton.INDEX
 

@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from arms_animation.core import joint_centres as jc
+from arms_animation.core.vectors import mean_point, unit
 
 coords = st.floats(-2.0, 2.0, allow_nan=False, width=64)
 point = arrays(np.float64, 3, elements=coords)
@@ -28,7 +29,7 @@ def test_chord_point_is_delta_from_the_marker_at_a_right_angle_in_the_plane(a, b
         j = jc.chord(a, b, c, signed)
         assert np.linalg.norm(j - c) == pytest.approx(delta, abs=1e-9)
         assert np.dot(j - c, j - b) == pytest.approx(0.0, abs=1e-9)
-        assert np.dot(j - c, jc.unit(normal)) == pytest.approx(0.0, abs=1e-9)
+        assert np.dot(j - c, unit(normal)) == pytest.approx(0.0, abs=1e-9)
     # The sign of delta picks the side of the line b-c: the two answers mirror each other.
     plus, minus = jc.chord(a, b, c, delta), jc.chord(a, b, c, -delta)
     assert np.dot(np.cross(b - c, plus - c), normal) * np.dot(np.cross(b - c, minus - c),
@@ -136,7 +137,7 @@ def test_rab_shoulder_is_17_percent_of_the_acromion_width_below_the_acromion():
 def test_head_mean_is_missing_in_a_frame_where_any_of_its_markers_is():
     markers = [np.array([[1.0, 0, 0], [1, 0, 0]]), np.array([[0.0, 1, 0], [np.nan] * 3]),
                np.array([[0.0, 0, 1], [0, 0, 1]]), np.array([[1.0, 1, 1], [1, 1, 1]])]
-    head = jc.mean_point(*markers)
+    head = mean_point(*markers)
     np.testing.assert_allclose(head[0], [0.5, 0.5, 0.5])
     assert np.isnan(head[1]).all()
 
@@ -149,4 +150,4 @@ def test_back_is_half_way_between_mid_asis_and_the_sacrum():
 def test_thorax_forward_is_a_unit_vector_from_back_to_front():
     forward = jc.thorax_forward(np.array([[0.1, 0.0, 1.3]]), np.array([[-0.1, 0.0, 1.3]]))
     np.testing.assert_allclose(forward, [[1.0, 0, 0]])
-    assert np.isnan(jc.unit(np.zeros(3))).all()
+    assert np.isnan(unit(np.zeros(3))).all()

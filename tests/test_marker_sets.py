@@ -10,9 +10,10 @@ from folders import SAMPLES
 from arms_animation.core import joint_centres as jc
 from arms_animation.core.c3d import Recording, read_c3d, write_c3d
 from arms_animation.core.errors import ArmsAnimationError
-from arms_animation.core.joint_centres import MARKER_SETS, joint_centres
+from arms_animation.core.marker_sets import MARKER_SETS, joint_centres
 from arms_animation.core.pipeline import build
 from arms_animation.core.skeleton import INDEX, LABELS, NODES
+from arms_animation.core.vectors import midpoint
 
 REPO = Path(__file__).resolve().parents[1]
 MAPPING = REPO / "docs" / "examples" / "dynamic-mapping.toml"
@@ -84,7 +85,7 @@ def test_plug_in_gait_from_markers_reproduces_the_files_own_outputs_in_every_fra
 
 def test_davis_hip_lies_at_the_sample_subjects_offsets_in_the_pelvis_frame(pig):
     centres = joint_centres(_markers_only(pig), "plug-in-gait")
-    sacrum = jc.midpoint(pig.point("LPSI"), pig.point("RPSI"))
+    sacrum = midpoint(pig.point("LPSI"), pig.point("RPSI"))
     origin, x, y, z = jc.pig_pelvis_frame(pig.point("LASI"), pig.point("RASI"), sacrum)
     for node, lateral in (("left_hip", 63.18), ("right_hip", -63.18)):
         d = centres.positions[:, INDEX[node]] - origin
@@ -105,8 +106,8 @@ def test_auto_prefers_the_files_model_outputs_and_names_them(pig):
 def test_midline_nodes_follow_the_spec(pig):
     centres = joint_centres(pig)
     p = centres.positions
-    mid_asis = jc.midpoint(pig.point("LASI"), pig.point("RASI"))
-    mid_psis = jc.midpoint(pig.point("LPSI"), pig.point("RPSI"))
+    mid_asis = midpoint(pig.point("LASI"), pig.point("RASI"))
+    mid_psis = midpoint(pig.point("LPSI"), pig.point("RPSI"))
     np.testing.assert_allclose(p[:, INDEX["back"]], (mid_asis + mid_psis) / 2)
     np.testing.assert_allclose(p[:, INDEX["neck"]],
                                (p[:, INDEX["left_shoulder"]] + p[:, INDEX["right_shoulder"]]) / 2)
@@ -135,7 +136,7 @@ def test_gait_legs_come_from_medial_lateral_midpoints_and_its_arms_from_single_m
     medial = {d: i for i, d in enumerate(gait.descriptions)}
     for node, lateral, inner in (("right_knee", "R.Knee", "R.Knee.Medial"),
                                  ("left_ankle", "L.Ankle", "L.Ankle.Medial")):
-        expected = jc.midpoint(gait.points[:, medial[lateral]], gait.points[:, medial[inner]])
+        expected = midpoint(gait.points[:, medial[lateral]], gait.points[:, medial[inner]])
         np.testing.assert_allclose(centres.positions[:, INDEX[node]], expected)
         assert "Medial" in centres.rules[node] and node not in centres.approximate
     for node, marker in (("right_shoulder", "RSHO"), ("left_elbow", "LELB"),
@@ -359,6 +360,24 @@ def test_bad_mapping_files_are_refused_naming_file_and_entry(tmp_path):
         with pytest.raises(ArmsAnimationError, match=expected) as caught:
             joint_centres(recording, str(path))
         assert name in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_a_mapping_file_with_only_up_corrects_the_vertical_and_keeps_the_automatic_set(
+        tmp_path, pig):
+    path = tmp_path / "lab.toml"
+    path.write_text('up = "+Y"\n')
+    automatic = joint_centres(pig)
+    corrected = joint_centres(pig, str(path))
+    assert corrected.up == "+Y" and automatic.up is None
+    assert corrected.marker_set == automatic.marker_set == "pig-outputs"
+    assert corrected.rules == automatic.rules
+    np.testing.assert_array_equal(corrected.positions, automatic.positions)
+    assert any("up = +Y is the lab's vertical" in w for w in corrected.warnings)
+    empty = tmp_path / "empty.toml"
+    empty.write_text('name = "nothing"\n')
+    with pytest.raises(ArmsAnimationError, match=r"needs a \[nodes\] table") as refused:
+        joint_centres(pig, str(empty))
+    assert "empty.toml" in str(refused.value)
 
 
 def test_a_mapping_file_can_chain_rules_on_its_own_joint_centres(tmp_path, pig):
