@@ -220,6 +220,20 @@ def test_the_panel_shows_the_error_of_each_joint(scene):
     assert "LKJC: 3.2 mm RMSE, 9.5 max" in log and "HEAD: not fitted" in log
 
 
+def test_the_marker_set_dropdown_offers_every_set_and_fits_by_it(scene):
+    from arms_animation.core.marker_sets import MARKER_SETS
+
+    operator = bpy.ops.arms_animation.import_recording.get_rna_type()
+    items = [item.identifier for item in operator.properties["markers"].enum_items]
+    assert items == ["auto", *MARKER_SETS, "FILE"]
+    labels = [item.name for item in operator.properties["markers"].enum_items]
+    assert labels[1:-1] == [s.label for s in MARKER_SETS.values()]
+    result = bpy.ops.arms_animation.import_recording(filepath=str(PIG), markers="plug-in-gait")
+    assert result == {"FINISHED"}
+    (model,) = find_models(scene)
+    assert report_of(model)["markers"] == "plug-in-gait"
+
+
 def test_file_import_offers_the_recording_once(scene):
     import arms_animation
 
