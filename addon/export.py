@@ -24,6 +24,7 @@ from ..core import quaternion as quat
 from ..core.errors import ArmsAnimationError
 from ..core.model import positions
 from ..core.skeleton import NODES, PARENT_INDEX
+from ..core.vertical import MODEL_SCREEN
 from . import compat
 from .armature import rest_heads, rest_rotations
 from .keying import scene_fps
@@ -177,7 +178,7 @@ def export_c3d(scene: bpy.types.Scene, obj: bpy.types.Object, path: str | Path) 
     from ..core.c3d import write_c3d
 
     positions_ = sample_positions(scene, obj)
-    screen = ("+X", "+Z")
+    screen = MODEL_SCREEN
     turned = not np.allclose(np.array(obj.matrix_world)[:3, :3], np.eye(3), atol=1e-9)
     if SCREEN_KEY in obj and not turned:
         screen = tuple(str(axis) for axis in obj[SCREEN_KEY])

@@ -19,6 +19,7 @@ import numpy as np
 from ..core.errors import ArmsAnimationError
 from ..core.paths import make_output_dir, write_atomic
 from ..core.skeleton import INDEX, LABELS, NODES, PARENT_INDEX, side
+from ..core.vertical import MODEL_UP, axis
 
 GROUPS = (
     ("legs", ("left_hip", "left_knee", "left_ankle", "right_hip", "right_knee", "right_ankle")),
@@ -36,14 +37,14 @@ UNMEASURED = "#999999"  # the segments the fit placed without a measurement
 
 
 def write_plots(folder: str | os.PathLike, fitted: np.ndarray, measured: np.ndarray,
-                fps: float, *, first_frame: int = 1, up: str = "+Z",
+                fps: float, *, first_frame: int = 1, up: str = MODEL_UP,
                 title: str = "") -> list[Path]:
     """``error.png`` and ``sticks.png`` in ``folder``; both ``(frames, 15, 3)`` metres, NaN gaps.
 
-    ``up`` is the lab's vertical (the recording's POINT:Y_SCREEN); a trunk that
-    plainly stands along another axis overrides it (Y_SCREEN is often absent).
+    ``up`` is the lab's vertical as the fit decided it (the animation's screen),
+    the same one the angles are measured against.
     """
-    _axis(up)  # refused before anything is drawn
+    axis(up)  # refused before anything is drawn
     canvas, figure_type = figure_classes()
     target = make_output_dir(folder, option="plot")
     fitted, measured = np.asarray(fitted, float), np.asarray(measured, float)
@@ -103,7 +104,7 @@ def _error_figure(figure_type, error_mm: np.ndarray, fps: float, first_frame: in
 def _stick_figure(figure_type, fitted: np.ndarray, measured: np.ndarray, fps: float,
                   first_frame: int, up: str, title: str):
     body = measured if np.isfinite(measured).any() else fitted
-    vertical, sign = _vertical(body, up)
+    vertical, sign = axis(up)
     forward, lateral = _horizontal(body, vertical, sign)
     frames = _strip_frames(fitted)
     figure = figure_type(figsize=(2.3 * max(len(frames), 1) + 1, 8), dpi=110,
@@ -172,39 +173,6 @@ def _legend_handle(style: str):
                       label="segment to a joint not measured in that frame")
     return Line2D([], [], ls="none", marker="o", ms=6, mfc="none", mec="#333333",
                   label="measured joint centre")
-
-
-def _axis(up: str) -> tuple[int, float]:
-    text = up.strip().upper()
-    if len(text) != 2 or text[0] not in "+-" or text[1] not in "XYZ":
-        raise ArmsAnimationError(f"up axis {up!r} must be +X, -X, +Y, -Y, +Z or -Z")
-    return "XYZ".index(text[1]), -1.0 if text[0] == "-" else 1.0
-
-
-def _vertical(points: np.ndarray, up: str) -> tuple[int, float]:
-    """The lab's vertical: POINT:Y_SCREEN, unless the trunk plainly stands along another axis.
-
-    Many files leave Y_SCREEN out (it then reads +Z) while their lab is Y-up;
-    the body itself says which way is up: ``back`` to ``neck``, else the ankles
-    to ``back``, median over frames.
-    """
-    axis, sign = _axis(up)
-    trunk = points[:, INDEX["neck"]] - points[:, INDEX["back"]]
-    if not np.isfinite(trunk).all(axis=1).any():
-        ankles = (points[:, INDEX["left_ankle"]] + points[:, INDEX["right_ankle"]]) / 2
-        trunk = points[:, INDEX["back"]] - ankles
-    trunk = trunk[np.isfinite(trunk).all(axis=1)]
-    if not len(trunk):
-        return axis, sign
-    median = np.median(trunk, axis=0)
-    length = np.linalg.norm(median)
-    if length == 0:
-        return axis, sign
-    direction = median / length
-    best = int(np.argmax(np.abs(direction)))
-    if abs(direction[best]) > 0.7 and (best, np.sign(direction[best])) != (axis, sign):
-        return best, float(np.sign(direction[best]))
-    return axis, sign
 
 
 def _horizontal(points: np.ndarray, vertical: int, sign: float):

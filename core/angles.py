@@ -26,14 +26,14 @@ locks where the Cardan angles do.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import quaternion as quat
-from .errors import ArmsAnimationError
-from .skeleton import INDEX, side
+from .skeleton import INDEX, KINDS, NODES, side
+from .vertical import MODEL_UP, axis
 
 X, Y, Z = np.eye(3)
 _ARM_DOWN = tuple(quat.from_axis_angle(X, np.radians(-90.0)))
@@ -67,21 +67,26 @@ class Anatomy:
     front: tuple[float, float, float]  # where flexion moves the segment, anatomical position
     order: str  # Cardan axes, e.g. "XYZ": R = Rx(a) Ry(b) Rz(c)
     signs: tuple[int, int, int]  # right side (or midline): clinical = signs * (a, b, c)
-    hinge: bool = False
+    hinge: bool = False  # from the skeleton's kinds (below): flexion about X only
     reference: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)  # A
 
 
-_KINDS: dict[str, Anatomy] = {
+_CONVENTIONS: dict[str, Anatomy] = {
     "back": Anatomy((0, 0, 1), (0, 1, 0), "XYZ", (-1, 1, 1)),
     "neck": Anatomy((0, 0, 1), (0, 1, 0), "XYZ", (-1, 1, 1)),
     "head": Anatomy((0, 0, 1), (0, 1, 0), "XYZ", (-1, 1, 1)),
     "shoulder": Anatomy((0, 1, 0), (0, 1, 0), "XYZ", (1, -1, 1), reference=_ARM_DOWN),
-    "elbow": Anatomy((0, 1, 0), (0, 0, 1), "XYZ", (1, 0, 0), hinge=True),
+    "elbow": Anatomy((0, 1, 0), (0, 0, 1), "XYZ", (1, 0, 0)),
     "wrist": Anatomy((0, 1, 0), (0, 0, 1), "XZY", (1, -1, -1)),
     "hip": Anatomy((0, 0, -1), (0, 1, 0), "XYZ", (1, -1, 1)),
-    "knee": Anatomy((0, 0, -1), (0, -1, 0), "XYZ", (-1, 0, 0), hinge=True),
+    "knee": Anatomy((0, 0, -1), (0, -1, 0), "XYZ", (-1, 0, 0)),
     "ankle": Anatomy((0, 0, -1), (0, 1, 0), "XYZ", (1, -1, 1)),
 }
+
+_JOINT_KIND = {node.removeprefix("left_").removeprefix("right_"): kind
+               for node, kind in zip(NODES, KINDS, strict=True)}
+_KINDS: dict[str, Anatomy] = {name: replace(convention, hinge=_JOINT_KIND[name] == "hinge")
+                              for name, convention in _CONVENTIONS.items()}
 
 
 def anatomy(node: str) -> Anatomy:
@@ -201,21 +206,18 @@ def _shoulder(node: str) -> None:
 
 # --- every joint at once: what a C3D file carries ---------------------------------------------
 
-_UP = {"+X": X, "-X": -X, "+Y": Y, "-Y": -Y, "+Z": Z, "-Z": -Z}
-
-
-def clinical_angles(articulations: ArrayLike, up: str = "+Z") -> dict[str, np.ndarray]:
+def clinical_angles(articulations: ArrayLike, up: str = MODEL_UP) -> dict[str, np.ndarray]:
     """``ANGLE_LABELS`` -> (frames, 3) degrees, from (frames, 15, 4) articulations.
 
     The pelvis is the root's orientation relative to the lab's axes, upright
-    along the lab's vertical ``up`` (POINT:Y_SCREEN of a recording: "+Z", "+Y" ...).
+    along the lab's vertical ``up`` (as the fit decided it, the animation's
+    ``screen[1]``: "+Z", "+Y" ...).
     """
     articulations = np.asarray(articulations, dtype=float)
     key = up.strip().upper()
     key = key if key[:1] in "+-" else "+" + key
-    if key not in _UP:
-        raise ArmsAnimationError(f"vertical axis {up!r} must be one of {', '.join(_UP)}")
-    upright = quat.arc(_UP[key], Z)  # turns the lab's vertical onto the model's
+    index, sign = axis(key)
+    upright = quat.arc(sign * np.eye(3)[index], Z)  # turns the lab's vertical onto the model's
     out = {}
     for label in ANGLE_LABELS:
         node, mirrored = ANGLE_SOURCES[label]

@@ -19,6 +19,7 @@ from .c3d import Recording, read_c3d
 from .errors import ArmsAnimationError
 from .marker_sets import joint_centres
 from .skeleton import INDEX, LABELS, MAIN_CHILD
+from .vertical import decide, screen
 
 SAMPLES = 101  # 0, 1, ..., 100 % of a file or a cycle
 HINGE_LABELS = tuple(label for label in ANGLE_LABELS if anatomy(ANGLE_SOURCES[label][0]).hinge)
@@ -48,7 +49,7 @@ def trial(path: str) -> Trial:
     positions = _own_centres(recording)
     own = [label for label in ANGLE_LABELS if _is_angle(recording, label)]
     if len(own) == len(ANGLE_LABELS):
-        angles = {label: _degrees(recording, label) for label in ANGLE_LABELS}
+        angles = {label: recording.degrees(label) for label in ANGLE_LABELS}
         source = "the file's own angle points"
         if positions is None:
             positions = _measured_centres(recording)
@@ -67,19 +68,13 @@ def trial(path: str) -> Trial:
     space = None
     if positions is not None:
         still = np.nanmax(np.abs(positions[:, INDEX["back"]]), initial=0.0) < 1e-9
-        space = ("model" if still else "lab", recording.x_screen, recording.y_screen)
+        space = ("model" if still else "lab", *_screen(recording, positions))
     return Trial(str(path), recording.rate, recording.first_frame, angles, source, positions,
                  space, foot_strikes(recording))
 
 
 def _is_angle(recording: Recording, label: str) -> bool:
     return label in recording.labels and recording.types[recording.labels.index(label)] == "angle"
-
-
-def _degrees(recording: Recording, label: str) -> np.ndarray:
-    values = np.array(recording.point(label), dtype=float)
-    unit = recording.units[recording.labels.index(label)].strip().lower()
-    return np.degrees(values) if unit.startswith("rad") else values
 
 
 def _own_centres(recording: Recording) -> np.ndarray | None:
@@ -106,18 +101,24 @@ def _masked(angles: dict[str, np.ndarray], valid: np.ndarray) -> dict[str, np.nd
     return out
 
 
+def _screen(recording: Recording, positions: np.ndarray) -> tuple[str, str]:
+    """The lab's screen axes, the vertical decided as the fit decides it."""
+    up, _ = decide(recording.y_screen, None, positions)
+    return screen(recording.x_screen, up)
+
+
 def foot_strikes(recording: Recording) -> dict[str, np.ndarray]:
     """EVENT "Foot Strike" frames per context ("Left", "Right"), 0-based, in the file's range.
 
-    C3D event times count from the first frame of the capture: time t is frame
-    t * rate + 1 (Vicon's convention); frames outside the file's are dropped.
+    The frame numbers come from the reader (``Recording.event_frames``); frames
+    outside the file's are dropped.
     """
     out: dict[str, list[int]] = {"Left": [], "Right": []}
-    for context, label, seconds in recording.events():
+    for context, label, number in recording.event_frames():
         side = context.capitalize()
         if label.lower() != "foot strike" or side not in out:
             continue
-        frame = int(round(seconds * recording.rate)) + 1 - recording.first_frame
+        frame = number - recording.first_frame
         if 0 <= frame < recording.frames:
             out[side].append(frame)
     return {side: np.array(sorted(set(frames)), dtype=int) for side, frames in out.items()}

@@ -25,15 +25,15 @@ from .filters import lowpass as _lowpass
 from .marker_sets import JointCentres, joint_centres
 from .model import positions
 from .pipeline import Animation
-from .skeleton import CHILDREN, INDEX, LABELS, NODES
-from .subject import CLUSTERS, Subject, from_centres, spread, stature
+from .skeleton import CHILDREN, CLUSTERS, INDEX, LABELS, LIMBS, NODES, PARENTS
+from .subject import Subject, from_centres, spread, stature
 from .vectors import unit
+from .vertical import MODEL_SCREEN
+from .vertical import screen as screen_axes
 
 X, Y = np.eye(3)[0], np.eye(3)[1]
 STRAIGHT = np.radians(2.0)  # below this bend a limb's plane is undefined (SPEC 11: 2 deg best)
 BENT = np.radians(20.0)  # above it the hinge's side is plain: sets the twist's reference
-LIMBS = tuple((f"{s}_{a}", f"{s}_{b}", f"{s}_{c}") for s in ("left", "right")
-              for a, b, c in (("hip", "knee", "ankle"), ("shoulder", "elbow", "wrist")))
 _NEWTON = 12  # steps from the bound: quadratic convergence, round-off long before 12
 _STAND_IN = 0.01  # weight of the stand-in direction: it settles only what the points leave open
 LIMB_JOINTS = tuple(n for limb in LIMBS for n in limb)  # the 12 of the error targets
@@ -60,7 +60,7 @@ def fit(recording, *, markers: str = "auto", static=None, marker_diameter: float
     options = {"markers": markers, "static": None if static is None else static.path,
                "marker_diameter": marker_diameter}
     result = fit_centres(centres, recording.rate, first_frame=recording.first_frame,
-                       screen=(recording.x_screen, centres.up or recording.y_screen),
+                       screen=screen_axes(recording.x_screen, centres.vertical),
                        name=recording.path,
                        static=static_centres, refine=refine, fill_gaps=fill_gaps,
                        lowpass=lowpass, clamp=clamp, options=options)
@@ -69,7 +69,7 @@ def fit(recording, *, markers: str = "auto", static=None, marker_diameter: float
 
 
 def fit_centres(centres, rate: float, *, first_frame: int = 1,
-                screen: tuple[str, str] = ("+X", "+Z"), name: str = "recording", static=None,
+                screen: tuple[str, str] = MODEL_SCREEN, name: str = "recording", static=None,
                 refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
                 clamp: bool = False, options: dict | None = None) -> FitResult:
     """The fit of measured ``JointCentres`` (``positions`` (frames, 15, 3) m, ``forward``)."""
@@ -142,7 +142,7 @@ def closed_form(centres: np.ndarray, node_offsets: np.ndarray,
     turns = {"back": q_back, "neck": g_neck}
     places = {"back": root, "neck": neck_at}
     for joint, child, grand in LIMBS:
-        parent = "back" if joint.endswith("hip") else "neck"
+        parent = PARENTS[INDEX[joint]]
         at = places[parent] + quat.rotate(turns[parent], node_offsets[INDEX[joint]])
         art[:, INDEX[joint]], art[:, INDEX[child]] = limb(
             turns[parent], at, centres[:, INDEX[child]], centres[:, INDEX[grand]],

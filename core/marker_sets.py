@@ -25,6 +25,7 @@ from .mapping import load_mapping
 from .rules import RULES
 from .skeleton import INDEX, LABELS, NODES
 from .vectors import median_distance, midpoint
+from .vertical import MODEL_UP, decide
 
 if TYPE_CHECKING:
     from .c3d import Recording
@@ -87,10 +88,10 @@ class JointCentres:
     forward: np.ndarray | None
     warnings: tuple[str, ...]
     up: str | None = None  # the lab's vertical a mapping file gives; None: the file's Y_SCREEN
+    vertical: str = MODEL_UP  # the lab's vertical as decided (``vertical.decide``)
 
 
 _SIDES = (("left", "L", "R"), ("right", "R", "L"))
-_UNIQUE_SUFFIX = re.compile(r"[\s_#.(\-]+\d+\)?$")
 
 # Role -> the labels it goes by, tried in order ("{S}" = L or R). "X[medial]" is a point
 # labelled X whose DESCRIPTIONS entry says "medial" (Motion Analysis's Gait.c3d).
@@ -202,12 +203,19 @@ def _expand() -> dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]]:
 
 CANDIDATES = _expand()
 
-# Evaluation order: a rule's "@node" inputs come before it.
-_ORDER = tuple(
-    f"{side}_{joint}" for side in ("left", "right") for joint in ("hip", "knee", "ankle")
-) + tuple(
-    f"{side}_{joint}" for side in ("left", "right") for joint in ("shoulder", "elbow", "wrist")
-) + ("back", "neck", "head")
+
+
+def _order(table: dict[str, tuple]) -> tuple[str, ...]:
+    """The skeleton's nodes in an order where each rule's ``@node`` inputs come before it
+    (a knee's chord after its hip, the neck after the shoulders); a circle keeps the rest."""
+    needs = {node: {role[1:] for c in table.get(node, ()) for role in c[2] if role[:1] == "@"}
+             for node in NODES}
+    done: list[str] = []
+    while len(done) < len(NODES):
+        ready = [n for n in NODES if n not in done and needs[n] <= set(done)]
+        done.append(ready[0] if ready else next(n for n in NODES if n not in done))
+    return tuple(done)
+
 
 def _is_medial(description: str) -> bool:
     """A DESCRIPTIONS entry such as "R.Knee.Medial" or "L knee med"."""
@@ -233,6 +241,7 @@ class _Markers:
         self._found: dict[str, tuple[np.ndarray, str] | None] = {}
         self.entries: list[tuple[str, str, str, int]] = []   # (key, label, description, index)
         self.by_key: dict[str, list[tuple[str, str, str, int]]] = {}
+        as_written = recording.base_labels or recording.labels
         for i, label in enumerate(recording.labels):
             prefix, _, base = label.rpartition(":")
             if types[i] != "marker" or (prefix and prefix != chosen):
@@ -240,8 +249,8 @@ class _Markers:
             entry = (base.strip().upper(), label, descriptions[i], i)
             self.entries.append(entry)
             # A duplicate the reader made unique (RKNE_2) still answers to RKNE.
-            stripped = _UNIQUE_SUFFIX.sub("", entry[0])
-            for key in {entry[0], stripped}:
+            written = as_written[i].rpartition(":")[2].strip().upper()
+            for key in {entry[0], written}:
                 self.by_key.setdefault(key, []).append(entry)
 
     def _lookup(self, name: str) -> tuple[int, str] | None:
@@ -444,7 +453,7 @@ def joint_centres(recording: Recording, markers: str = "auto",
     rules: dict[str, str] = {}
     approximate: set[str] = set()
     chosen_sets: list[str] = []
-    for node in _ORDER:
+    for node in _order(table):
         candidates = table[node]
         if markers in MARKER_SETS:
             keep = (markers,) if markers == "joint-centres" else (markers, MIDLINE)
@@ -476,14 +485,11 @@ def joint_centres(recording: Recording, markers: str = "auto",
     marker_set = set_name or (limb_sets.pop() if len(limb_sets) == 1 else "mixed")
     rules = {node: rules[node] for node in NODES if node in rules}    # skeleton order
     up = None if mapping is None else mapping.up
-    if up is not None and up != recording.y_screen.strip().upper():
-        said = ("has no POINT:Y_SCREEN (read as +Z)"
-                if recording.parameter("POINT", "Y_SCREEN") is None
-                else f"says POINT:Y_SCREEN {recording.y_screen}")
-        warnings.append(f"the file {said}; the mapping file's up = {up} is the lab's vertical")
+    vertical, said = decide(recording.y_screen, up, positions)
+    warnings.extend(said)
     return JointCentres(positions=positions, rules=rules, approximate=frozenset(approximate),
                         marker_set=marker_set, forward=_forward(found), warnings=tuple(warnings),
-                        up=up)
+                        up=up, vertical=vertical)
 
 
 def _forward(found: _Markers) -> np.ndarray | None:

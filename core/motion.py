@@ -22,6 +22,7 @@ from . import quaternion as quat
 from .anthropometry import check_stature
 from .errors import ArmsAnimationError
 from .skeleton import CHILDREN, INDEX, NODES
+from .vertical import AXES, MODEL_SCREEN
 
 BUILTIN_DIR = Path(__file__).with_name("motions")
 BUILTIN = ("bending", "lifting")
@@ -60,7 +61,7 @@ class Motion:
     limits: str = "enforce"  # "report": out-of-range frames warn (measured motion)
     warnings: tuple[str, ...] = ()  # what the file does that is legal but likely a mistake
     first_frame: int = 1  # a fitted motion's recording: its first frame number ...
-    screen: tuple[str, str] = ("+X", "+Z")  # ... and its POINT:X_SCREEN, Y_SCREEN
+    screen: tuple[str, str] = MODEL_SCREEN  # ... and its POINT:X_SCREEN, Y_SCREEN (vertical)
 
 
 @dataclass(frozen=True)
@@ -167,8 +168,8 @@ def _lab(data: dict, where: str) -> dict:
     first = data.get("first_frame", 1)
     if isinstance(first, bool) or not isinstance(first, int) or not 1 <= first <= 2**31 - 1:
         raise ArmsAnimationError(f"{where}: first_frame {first!r} must be a whole number >= 1")
-    screen = data.get("screen", ["+X", "+Z"])
-    names = [f"{sign}{axis}" for axis in "XYZ" for sign in "+-"]
+    screen = data.get("screen", list(MODEL_SCREEN))
+    names = AXES
     if not isinstance(screen, list) or len(screen) != 2 or not all(
             isinstance(s, str) and s.upper() in names for s in screen) \
             or screen[0][-1].upper() == screen[1][-1].upper():

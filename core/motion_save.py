@@ -26,6 +26,7 @@ from .errors import ArmsAnimationError
 from .paths import check_output_path, write_atomic
 from .pipeline import Animation
 from .skeleton import NODES
+from .vertical import MODEL_SCREEN
 
 ROOT_TOLERANCE = 0.001  # metres: how far thinned root keys may leave the measured path
 
@@ -97,7 +98,7 @@ def to_toml(animation: Animation, tolerance: float = 0.0,
              f"fps = {animation.fps!r}", f"frames = {animation.frames}"]
     if animation.first_frame != 1:
         lines.append(f"first_frame = {int(animation.first_frame)}  # the recording's")
-    if tuple(animation.screen) != ("+X", "+Z"):
+    if tuple(animation.screen) != MODEL_SCREEN:
         lines.append(f"screen = {json.dumps(list(animation.screen))}  # X_SCREEN, Y_SCREEN")
     stature = _stature(animation.stature)
     if stature is not None:

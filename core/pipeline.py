@@ -15,6 +15,7 @@ from . import motion as motions
 from .anthropometry import DEFAULT_STATURE, check_stature, offsets
 from .errors import ArmsAnimationError
 from .model import positions
+from .vertical import MODEL_SCREEN
 
 
 @dataclass(frozen=True)
@@ -30,7 +31,7 @@ class Animation:
     root: np.ndarray | None = None  # (frames, 3) metres, lab frame; None: at the origin
     valid: np.ndarray | None = None  # (frames, 15) bool; None: every sample valid
     first_frame: int = 1  # the number of the first frame in a C3D file
-    screen: tuple[str, str] = ("+X", "+Z")  # POINT:X_SCREEN, Y_SCREEN
+    screen: tuple[str, str] = MODEL_SCREEN  # POINT:X_SCREEN, Y_SCREEN: the lab's vertical second
     events: tuple[tuple[str, str, float], ...] = ()  # (context, label, seconds): foot strikes ...
 
     @property

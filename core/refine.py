@@ -1,8 +1,8 @@
 """Refine a fit: least-squares joint-centre error per frame, every frame at once.
 
-Levenberg-Marquardt with the subject's offsets fixed and the root free (SPEC
-section 11): per frame 25 unknowns (the root's translation, a rotation of
-each of the six ball joints, the flexion of each of the four hinges) against
+Levenberg-Marquardt with the subject's offsets fixed and the root free: per
+frame 25 unknowns (the root's translation, a rotation of the root and of each
+ball joint, the flexion of each hinge; the skeleton's kinds say which) against
 the 45 coordinates of the 15 measured centres. Each step turns a joint's
 whole subtree about the joint, so the Jacobian is a cross product per
 (joint, descendant) pair; the 25 x 25 normal equations of all frames are
@@ -15,12 +15,11 @@ import numpy as np
 
 from . import quaternion as quat
 from .model import evaluate
-from .skeleton import INDEX, NODES, PARENT_INDEX
+from .skeleton import INDEX, NODES, PARENT_INDEX, UNKNOWNS, of_kind
 
-BALLS = tuple(INDEX[n] for n in ("back", "neck", "left_hip", "right_hip", "left_shoulder",
-                                 "right_shoulder"))
-HINGES = tuple(INDEX[n] for n in ("left_knee", "right_knee", "left_elbow", "right_elbow"))
-UNKNOWNS = 3 + 3 * len(BALLS) + len(HINGES)
+BALLS = tuple(INDEX[n] for n in of_kind("root", "ball"))  # the root turns as a ball
+HINGES = tuple(INDEX[n] for n in of_kind("hinge"))
+assert UNKNOWNS == 3 + 3 * len(BALLS) + len(HINGES)  # the layout of the steps below
 ITERATIONS = 4  # from the closed form: within 0.003 mm RMSE of 12 steps on the Plug-in Gait trial
 X = np.array([1.0, 0.0, 0.0])
 

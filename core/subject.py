@@ -1,4 +1,4 @@
-"""A subject's own offsets from measured joint centres (SPEC section 11, "Subject offsets").
+"""A subject's own offsets from measured joint centres (docs/fitting.md).
 
 Limb segments get a robust length (the median over frames of the distance
 between the two centres); the two rigid clusters (``back`` -> hips and neck,
@@ -14,14 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .anthropometry import DEFAULT_STATURE, MAX_STATURE, MIN_STATURE, offsets
-from .skeleton import INDEX, LABELS, NODES, PARENT_INDEX
+from .skeleton import CLUSTERS, INDEX, LABELS, NODES, PARENT_INDEX
 from .vectors import unit
-
-# The clusters: a root, the point its z axis aims at, and the left and right points of its x.
-CLUSTERS = {
-    "back": ("neck", "left_hip", "right_hip"),
-    "neck": ("head", "left_shoulder", "right_shoulder"),
-}
 
 
 @dataclass(frozen=True)

@@ -94,6 +94,7 @@ def test_gait_is_in_metres_with_labels_descriptions_and_analogs():
     assert len(rec.analog_labels) == 28 and rec.y_screen == "+Z"
     # Gait.c3d names four knee/ankle markers twice: the second use gets a suffix.
     assert "RKNE_2" in rec.labels and any("made unique" in w for w in rec.warnings)
+    assert rec.base_labels[rec.labels.index("RKNE_2")] == "RKNE"  # as the file wrote it
 
 
 def test_plug_in_gait_outputs_have_their_own_types_and_units():
@@ -118,7 +119,7 @@ def test_dynamic_sample_is_not_misaligned_and_is_y_up():
     asis = rec.point("r asis")
     assert np.isfinite(asis).all(axis=1).sum() == 280  # as the c3d package reads it
     assert 0.870 < np.nanmin(asis[:, 1]) < np.nanmax(asis[:, 1]) < 0.940
-    assert rec.y_screen == "+Z"  # it has no POINT:Y_SCREEN: SPEC's default, read as it is
+    assert rec.y_screen is None and rec.x_screen is None  # as found: the file has neither
     assert any("POINT:UNITS" in w for w in rec.warnings)
 
 

@@ -46,6 +46,7 @@ def _without(recording: Recording, drop) -> Recording:
         descriptions=tuple(recording.descriptions[i] for i in keep),
         types=tuple(recording.types[i] for i in keep),
         units=tuple(recording.units[i] for i in keep),
+        base_labels=tuple(recording.base_labels[i] for i in keep),
         points=recording.points[:, keep], residuals=recording.residuals[:, keep])
 
 
@@ -239,7 +240,7 @@ def test_with_two_subjects_one_is_used_and_the_other_named(pig):
         markers, labels=tuple(f"Ann:{x}" for x in markers.labels)
         + tuple(f"Bob:{x}" for x in markers.labels[:-5]),
         descriptions=markers.descriptions * 2, types=markers.types * 2, units=markers.units * 2,
-        points=np.concatenate([markers.points, moved[:, :-5]], axis=1),
+        base_labels=(), points=np.concatenate([markers.points, moved[:, :-5]], axis=1),
         residuals=np.concatenate([markers.residuals, markers.residuals[:, :-5]], axis=1))
     centres = joint_centres(both, "plug-in-gait")
     np.testing.assert_array_equal(centres.positions,
@@ -411,3 +412,17 @@ def test_a_mapping_path_that_is_no_regular_file_is_refused_at_once(tmp_path, kin
     with pytest.raises(ArmsAnimationError, match="is not a regular file") as refused:
         joint_centres(pig, str(path))
     assert refused.value.option == "markers"
+
+
+def test_every_candidate_names_a_registered_set_and_rule_with_its_inputs():
+    from arms_animation.core.marker_sets import CANDIDATES, MIDLINE
+    from arms_animation.core.rules import RULES
+
+    assert set(CANDIDATES) == set(NODES)
+    for node, candidates in CANDIDATES.items():
+        for name, rule, inputs, _ in candidates:
+            assert name in MARKER_SETS or name == MIDLINE, (node, name)
+            count = RULES[rule].inputs
+            assert len(inputs) == count if count else len(inputs) >= 2, (node, rule)
+    used = {name for candidates in CANDIDATES.values() for name, *_ in candidates}
+    assert set(MARKER_SETS) <= used   # no set in the table that no joint uses

@@ -42,9 +42,16 @@ class Recording:
     analog_units: tuple[str, ...]
     analog_rate: float
     parameters: dict[str, dict[str, object]]
-    x_screen: str
-    y_screen: str
+    x_screen: str | None  # POINT:X_SCREEN as the file gives it; None: the file has none
+    y_screen: str | None  # POINT:Y_SCREEN likewise: the vertical is decided in ``vertical``
     warnings: tuple[str, ...]
+    # The labels as the file wrote them, before a repeated one got its ``_2`` suffix; empty:
+    # the same as ``labels``.
+    base_labels: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.base_labels and len(self.base_labels) != len(self.labels):
+            raise ValueError(f"{len(self.base_labels)} base labels for {len(self.labels)} labels")
 
     @property
     def frames(self) -> int:
@@ -73,14 +80,30 @@ class Recording:
                                                  times[:count], strict=True)
                      if np.isfinite(m) and np.isfinite(sec))
 
+    def event_frames(self) -> tuple[tuple[str, str, int], ...]:
+        """:meth:`events` as ``(context, label, frame number)``, frames numbered as the file
+        numbers them (time t is frame round(t * rate) + 1); any frame, in the file's or not."""
+        return tuple((context, label, int(round(seconds * self.rate)) + 1)
+                     for context, label, seconds in self.events())
+
+    def degrees(self, label: str) -> np.ndarray:
+        """(frames, 3) of the angle point ``label`` in degrees, whatever POINT:ANGLE_UNITS says
+        (Plug-in Gait writes degrees; some writers radians)."""
+        k = self._index(label)
+        values = np.array(self.points[:, k], dtype=float)
+        return np.degrees(values) if self.units[k].strip().lower().startswith("rad") else values
+
     def point(self, label: str) -> np.ndarray:
         """(frames, 3) of the point ``label``: exact first, then case-insensitive if unique."""
+        return self.points[:, self._index(label)]
+
+    def _index(self, label: str) -> int:
         if label in self.labels:
-            return self.points[:, self.labels.index(label)]
+            return self.labels.index(label)
         hits = [k for k, lab in enumerate(self.labels) if lab.upper() == label.upper()]
         if len(hits) != 1:
             raise KeyError(label)
-        return self.points[:, hits[0]]
+        return hits[0]
 
 
 def _strings(s: C3DStructure, group: str, base: str) -> list[str]:
@@ -198,9 +221,9 @@ def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording
         analog_labels=tuple(analog_labels), analog_units=tuple(analog_units),
         analog_rate=float(s.rate * s.analog_samples) if channels else 0.0,
         parameters=parameters,
-        x_screen=_first_string(s, "POINT", "X_SCREEN") or "+X",
-        y_screen=_first_string(s, "POINT", "Y_SCREEN") or "+Z",
-        warnings=tuple(warnings))
+        x_screen=_first_string(s, "POINT", "X_SCREEN") or None,
+        y_screen=_first_string(s, "POINT", "Y_SCREEN") or None,
+        warnings=tuple(warnings), base_labels=tuple(used_labels))
 
 
 __all__ = ["Recording", "read_c3d", "TYPES"]

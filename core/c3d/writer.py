@@ -33,6 +33,7 @@ import numpy as np
 from ..errors import ArmsAnimationError
 from ..paths import check_output_path
 from ..skeleton import DESCRIPTIONS, LABELS
+from ..vertical import AXES, MODEL_SCREEN
 from .ezc3d_traps import HEADER_FRAME_LIMIT, padding, sections
 from .format import BLOCK, inspect_c3d
 
@@ -41,14 +42,13 @@ MAX_DESCRIPTION = 32  # the customary C3D limit for POINT:DESCRIPTIONS entries
 MAX_FRAMES = 2**24  # POINT:LONG_FRAMES is a 32-bit float: exact up to here
 MAX_POINTS = 32767  # POINT:USED is a signed 16-bit number
 MAX_ANGLES = 255  # POINT:ANGLES holds one dimension of at most 255 names
-AXES = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
 _CHUNK = 1 << 16  # frames converted at a time: bounded memory, still vectorised
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
               labels: Sequence[str] = LABELS, descriptions: Sequence[str] = DESCRIPTIONS, *,
-              first_frame: int = 1, screen: tuple[str, str] = ("+X", "+Z"),
+              first_frame: int = 1, screen: tuple[str, str] = MODEL_SCREEN,
               angles: Mapping[str, np.ndarray] | None = None,
               events: Sequence[tuple[str, str, float]] = ()) -> None:
     """Write ``positions`` (frames, points, 3) in metres, NaN = invalid, as a C3D in mm.
