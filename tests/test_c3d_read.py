@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import struct
 import warnings
 from pathlib import Path
@@ -424,3 +425,19 @@ def test_a_description_into_the_next_record_or_a_pointer_into_the_data_is_tolera
     rec = _reads_right(_patch(path, "pointer.c3d", (last + 2 + nchars, "H", 4000)), pos,
                        "would lie in the data")
     assert rec.labels[0] == "BACK"
+
+
+def test_events_come_as_frame_numbers_and_angles_in_degrees():
+    rec = read_c3d(SAMPLES / "PiG_Motion-FlatFoot-Full.c3d")
+    frames = rec.event_frames()
+    assert len(frames) == len(rec.events()) > 0
+    for (context, label, seconds), (c, lab, number) in zip(rec.events(), frames, strict=True):
+        assert (c, lab) == (context, label) and number == round(seconds * rec.rate) + 1
+    strikes = [n for c, lab, n in frames if lab == "Foot Strike"]
+    assert strikes and all(rec.first_frame <= n < rec.first_frame + rec.frames for n in strikes)
+    k = rec.labels.index("LKneeAngles")
+    assert rec.units[k] == "deg"
+    np.testing.assert_array_equal(rec.degrees("LKneeAngles"), rec.points[:, k])
+    in_radians = dataclasses.replace(rec, units=tuple("rad" if i == k else u
+                                                      for i, u in enumerate(rec.units)))
+    np.testing.assert_allclose(in_radians.degrees("lkneeangles"), np.degrees(rec.points[:, k]))
