@@ -41,7 +41,8 @@ class Rule:
 
     ``inputs``: how many points it takes (None: two or more); ``needs``:
     PROCESSING measurements, ``{S}`` the side's L or R, or :data:`LEG_LENGTH`;
-    ``text``: the report's words, ``{0}``... the inputs' names, ``{all}`` all of them.
+    ``text``: the report's words, ``{0}``... the inputs' names, ``{all}`` all of them;
+    ``roles``: what the inputs are, in order (the mapping file's guide lists them).
     """
 
     name: str
@@ -49,6 +50,7 @@ class Rule:
     text: str
     make: Make
     needs: tuple[str, ...] = ()
+    roles: str = ""
 
     @property
     def title(self) -> str:
@@ -133,19 +135,31 @@ def _rab(p, side, m):
 
 
 _ALL = (
-    Rule("marker", 1, "marker {0}", lambda p, side, m: p[0]),
-    Rule("midpoint", 2, "midpoint of {0} and {1}", lambda p, side, m: midpoint(p[0], p[1])),
-    Rule("mean", None, "mean of {all}", lambda p, side, m: mean_point(*p)),
+    Rule("marker", 1, "marker {0}", lambda p, side, m: p[0],
+         roles="the joint centre itself"),
+    Rule("midpoint", 2, "midpoint of {0} and {1}", lambda p, side, m: midpoint(p[0], p[1]),
+         roles="two markers (medial and lateral)"),
+    Rule("mean", None, "mean of {all}", lambda p, side, m: mean_point(*p),
+         roles="two or more markers, all present in a frame"),
     Rule("pelvis_back", 3, "half-way from mid-ASIS to the sacrum ({all})",
-         lambda p, side, m: jc.pelvis_back(*p)),
-    Rule("harrington_hip", 3, "Harrington 2007 hip regression ({all})", _harrington),
-    Rule("davis_hip", 3, "Davis 1991 hip regression ({all})", _davis, (LEG_LENGTH,)),
-    Rule("pig_knee", 3, "Plug-in Gait chord ({all})", _knee, ("{S}KneeWidth",)),
-    Rule("pig_ankle", 3, "Plug-in Gait chord ({all})", _ankle, ("{S}AnkleWidth",)),
-    Rule("pig_shoulder", 5, "Plug-in Gait shoulder ({all})", _shoulder, ("{S}ShoulderOffset",)),
-    Rule("pig_elbow", 4, "Plug-in Gait elbow chord ({all})", _elbow, ("{S}ElbowWidth",)),
-    Rule("pig_wrist", 3, "Plug-in Gait wrist ({all})", _wrist, ("{S}WristWidth",)),
-    Rule("rab_shoulder", 6, "Rab 2002: 17 % of the acromion distance below {0} ({all})", _rab),
+         lambda p, side, m: jc.pelvis_back(*p),
+         roles="left ASIS, right ASIS, sacrum (or a PSIS mid-point marker)"),
+    Rule("harrington_hip", 3, "Harrington 2007 hip regression ({all})", _harrington,
+         roles="left ASIS, right ASIS, sacrum"),
+    Rule("davis_hip", 3, "Davis 1991 hip regression ({all})", _davis, (LEG_LENGTH,),
+         roles="left ASIS, right ASIS, sacrum"),
+    Rule("pig_knee", 3, "Plug-in Gait chord ({all})", _knee, ("{S}KneeWidth",),
+         roles="thigh wand, `@left_hip`, lateral knee"),
+    Rule("pig_ankle", 3, "Plug-in Gait chord ({all})", _ankle, ("{S}AnkleWidth",),
+         roles="tibia wand, `@left_knee`, lateral ankle"),
+    Rule("pig_shoulder", 5, "Plug-in Gait shoulder ({all})", _shoulder, ("{S}ShoulderOffset",),
+         roles="CLAV, STRN, C7, T10, shoulder marker"),
+    Rule("pig_elbow", 4, "Plug-in Gait elbow chord ({all})", _elbow, ("{S}ElbowWidth",),
+         roles="`@left_shoulder`, lateral elbow, WRA, WRB"),
+    Rule("pig_wrist", 3, "Plug-in Gait wrist ({all})", _wrist, ("{S}WristWidth",),
+         roles="`@left_elbow`, WRA, WRB"),
+    Rule("rab_shoulder", 6, "Rab 2002: 17 % of the acromion distance below {0} ({all})", _rab,
+         roles="this acromion, the other acromion, CLAV, STRN, C7, T10"),
 )
 
 RULES: dict[str, Rule] = {rule.name: rule for rule in _ALL}

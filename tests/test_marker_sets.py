@@ -426,3 +426,14 @@ def test_every_candidate_names_a_registered_set_and_rule_with_its_inputs():
             assert len(inputs) == count if count else len(inputs) >= 2, (node, rule)
     used = {name for candidates in CANDIDATES.values() for name, *_ in candidates}
     assert set(MARKER_SETS) <= used   # no set in the table that no joint uses
+
+
+def test_the_mapping_guide_lists_every_registered_rule_with_its_inputs():
+    from arms_animation.core.rules import RULES
+
+    guide = (REPO / "docs" / "marker-sets.md").read_text(encoding="utf-8")
+    for rule in RULES.values():
+        rows = [line for line in guide.splitlines()
+                if line.startswith("|") and f"`{rule.name}`" in line.split("|")[1]]
+        assert len(rows) == 1, rule.name
+        assert rule.roles in rows[0], rule.name
