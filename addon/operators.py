@@ -221,7 +221,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
     show_markers: BoolProperty(name="Show Markers", default=False,
                                description="Also bring the recorded markers in as empties")
     z_up: BoolProperty(name="Y-up Lab to Z-up", default=False,
-                       description="Turn a lab whose vertical is +Y (POINT:Y_SCREEN) Z-up: "
+                       description="Turn a lab whose vertical is +Y (as the fit found it) Z-up: "
                                    "+90 degrees about X on the model's object")
 
     @classmethod
@@ -249,7 +249,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             self.report({"WARNING"}, warning)
         vertical = result.animation.screen[1]
         if self.z_up and vertical.upper() != "+Y":
-            self.report({"WARNING"}, f"the lab's vertical is {vertical} (POINT:Y_SCREEN), "
+            self.report({"WARNING"}, f"the lab's vertical is {vertical} (as the fit found it), "
                                      "not +Y: nothing turned")
         rmse = result.report.get("rmse_mm")
         error = f", RMSE {rmse:.1f} mm" if isinstance(rmse, (int, float)) else ""
