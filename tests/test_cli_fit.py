@@ -75,3 +75,18 @@ def test_bad_options_are_one_line_and_write_nothing(trial, tmp_path, capsys, ext
 def test_a_missing_output_is_refused(trial, capsys):
     assert main(["fit", str(trial)]) == 2
     assert "output" in capsys.readouterr().err
+
+
+def test_fit_help_names_every_marker_set_and_a_vertical_only_mapping_fits(tmp_path, trial,
+                                                                         capsys):
+    from arms_animation.cli import parser
+    from arms_animation.core.marker_sets import MARKER_SETS
+
+    fit_parser = parser()._subparsers._group_actions[0].choices["fit"]
+    (markers,) = [a for a in fit_parser._actions if a.dest == "markers"]
+    assert all(name in markers.help for name in MARKER_SETS)
+    mapping, out = tmp_path / "lab.toml", tmp_path / "fitted.c3d"
+    mapping.write_text('up = "+Z"\n')
+    assert main(["fit", str(trial), "--markers", str(mapping), "--output", str(out)]) == 0
+    assert "marker set pig-outputs" in capsys.readouterr().out
+    assert read_c3d(out).y_screen == "+Z"
