@@ -4,14 +4,17 @@ Each command is a module here with ``add(commands)`` (its parser) and
 ``run(args)`` (which may return an exit status: 1 for a batch with failed
 files). Bad input, or an output file that could not be written, ends with one
 line ``error: ...`` on stderr and exit 2 (the file left as it was); a failed
-write of standard output (a closed pipe, a full disk) exit 1; Ctrl-C exit 130.
-Never a traceback.
+write of standard output (a full disk) exit 1; Ctrl-C exit 130. Never a
+traceback. A reader that stops reading (``info FILE | head -1``) is no error:
+nothing on stderr and exit 141, the status bash gives ``cat`` there (128 +
+SIGPIPE), so ``set -o pipefail`` scripts see what they see of every other tool.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -21,6 +24,7 @@ from . import compare, demo, fit, generate, info, render
 EXIT_BAD_INPUT = 2
 EXIT_WRITE_FAILED = 1
 EXIT_INTERRUPTED = 130
+EXIT_PIPE_CLOSED = 128 + getattr(signal, "SIGPIPE", 13)  # what a shell shows for ``cat``
 COMMANDS = (generate, info, demo, fit, compare, render)
 
 
@@ -89,9 +93,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(f"error: {hint(error)}", EXIT_BAD_INPUT)
     except KeyboardInterrupt:
         return _fail("error: interrupted", EXIT_INTERRUPTED)
-    except BrokenPipeError:
-        return _fail("error: the output was closed before everything was written",
-                     EXIT_WRITE_FAILED)
+    except BrokenPipeError:  # the reader has what it wanted: end quietly, as cat does
+        return _fail("", EXIT_PIPE_CLOSED)
     except OSError as error:  # stdout on a full disk, or a write the core did not own
         where = f"{error.filename}: " if error.filename else ""
         return _fail(f"error: {where}could not write ({error.strerror or error})",
@@ -100,14 +103,17 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _fail(line: str, code: int) -> int:
-    """One line on stderr; stdout is detached so its closing cannot raise again."""
+    """One line on stderr (none for ``""``); stdout is detached so its closing cannot raise
+    again."""
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
     except (OSError, ValueError):
         pass
+    if not line:
+        return code
     try:
-        print(line.splitlines()[0] if line else "error", file=sys.stderr)
+        print(line.splitlines()[0], file=sys.stderr)
     except OSError:
         pass
     return code

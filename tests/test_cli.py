@@ -336,14 +336,24 @@ def _start_info(path, **kwargs):
                              "--json"], stderr=subprocess.PIPE, text=True, **kwargs)
 
 
-def test_info_into_a_closed_pipe_is_one_line_exit_1(wide):
-    """``info X | head -1``: head goes away long before the output is written."""
+def _into_head(producer: str) -> subprocess.CompletedProcess:
+    """``PRODUCER | head -1`` under ``set -o pipefail``: the status is the producer's."""
+    return subprocess.run(["bash", "-c", f"set -o pipefail; {producer} | head -1 >/dev/null"],
+                          capture_output=True, text=True, timeout=60)
+
+
+def test_info_into_head_ends_quietly_as_cat_does(wide, tmp_path):
+    """``info X | head -1``: head goes away long before the output is written; no error."""
     import shlex
 
-    command = f"{shlex.quote(sys.executable)} -m arms_animation info {shlex.quote(str(wide))} " \
-        "--json | head -1 >/dev/null; exit ${PIPESTATUS[0]}"
-    result = subprocess.run(["bash", "-c", command], capture_output=True, text=True, timeout=60)
-    _one_line(result.stderr, 1, result.returncode)
+    ours = _into_head(f"{shlex.quote(sys.executable)} -m arms_animation info "
+                      f"{shlex.quote(str(wide))} --json")
+    text = tmp_path / "as-long.json"
+    text.write_text("x\n" * 600_000)  # as long as the JSON: more than any pipe holds
+    cat = _into_head(f"cat {shlex.quote(str(text))}")
+    assert ours.stderr == "" and cat.stderr == ""
+    assert cat.returncode == 141  # bash's 128 + SIGPIPE
+    assert ours.returncode == cat.returncode
 
 
 def test_info_onto_a_full_disk_is_one_line_exit_1(wide):
