@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import bpy
+import numpy as np
 
 from ..core.anthropometry import check_stature, offsets
 from ..core.errors import ArmsAnimationError
@@ -23,14 +24,17 @@ from .keying import key_animation
 from .stage import build_stage, place_model, world_positions
 
 
-def create_model(scene: bpy.types.Scene, stature: float) -> bpy.types.Object:
-    """Build (or rebuild, replacing the old one and its keys) the scene's synthetic model.
+def create_model(scene: bpy.types.Scene, stature: float,
+                 node_offsets: np.ndarray | None = None) -> bpy.types.Object:
+    """Build (or rebuild, replacing the old one and its keys) the scene's synthetic model:
+    the stature's proportions, or a subject's own ``node_offsets`` (a fitted motion's).
 
     Imported recordings in the scene stay as they are.
     """
     stature = check_stature(stature)
     remove_model(find_synthetic(scene))
-    armature = build_armature(scene, offsets(stature), stature)
+    armature = build_armature(scene, offsets(stature) if node_offsets is None else node_offsets,
+                              stature)
     build_figure(armature, stature)
     place_model(scene, armature, stature)
     bpy.context.view_layer.update()  # matrix_world follows the new location

@@ -27,8 +27,8 @@ class _Parser(argparse.ArgumentParser):
 def add_options(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """The render options, shared by ``render_frames.py`` and ``arms-animation render``."""
     p.add_argument("--motion", default="bending",
-                   help="bending, lifting (any case) or the path of a motion file "
-                   "(default bending)")
+                   help="bending, lifting (any case), the path of a motion file or of a "
+                   "C3D file of ours (fit's output) (default bending)")
     p.add_argument("--frames", help="frames to render: 1,67,108 or 1-125 (default all); with "
                    "--video, one range a-b")
     p.add_argument("--out", help="directory for one PNG per frame, named MOTION_FRAME.png "
@@ -125,11 +125,12 @@ def main(argv: list[str]) -> int:
 
 def make_plan(options: argparse.Namespace) -> dict:
     """Check every option and build the animation: nothing is written yet."""
+    from ..core.fitted import load_motion
     from ..core.paths import check_output_dir, check_output_file
     from ..core.pipeline import build
 
     resolution = parse_resolution(options.resolution)
-    animation = build(options.motion, stature=options.stature, clamp=options.clamp)
+    animation = build(load_motion(options.motion), stature=options.stature, clamp=options.clamp)
     first = animation.first_frame
     frames = parse_frames(options.frames, first + animation.frames - 1, first)
     if options.out is None and options.video is None and options.save is None:
@@ -179,7 +180,7 @@ def run_plan(plan: dict) -> None:
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     scene.render.resolution_x, scene.render.resolution_y = plan["resolution"]
-    create_model(scene, animation.stature)
+    create_model(scene, animation.stature, animation.offsets)
     apply_animation(scene, animation)  # the one the checks already built
     configure(scene, options.engine, plan["resolution"])
     reframe(scene, options.view)

@@ -189,3 +189,22 @@ def test_frames_are_numbered_from_the_motions_first_frame(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == ["wave_0100.png", "wave_0105.png"]
     # the elbow's two keys land on scene frames 100 and 105: two poses
     assert (out / "wave_0100.png").read_bytes() != (out / "wave_0105.png").read_bytes()
+
+
+def test_a_fitted_file_of_ours_renders_as_its_motion(tmp_path):
+    from folders import SAMPLES
+
+    fitted = tmp_path / "walk-fit.c3d"
+    fit = subprocess.run([sys.executable, "-m", "arms_animation", "fit",
+                          str(SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"), "-o", str(fitted)],
+                         capture_output=True, text=True, timeout=120)
+    assert fit.returncode == 0, fit.stderr
+    out = tmp_path / "frames"
+    proc = subprocess.run([sys.executable, "-m", "arms_animation", "render", "--motion",
+                           str(fitted), "--frames", "148,300", "--out", str(out),
+                           "--resolution", "64x48"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "not a motion file" not in proc.stderr
+    # numbered as the recording's frames (148..462); the subject walks: two different images
+    assert sorted(p.name for p in out.iterdir()) == ["walk-fit_0148.png", "walk-fit_0300.png"]
+    assert (out / "walk-fit_0148.png").read_bytes() != (out / "walk-fit_0300.png").read_bytes()
