@@ -15,6 +15,7 @@ from ..core.errors import ArmsAnimationError
 from ..core.paths import check_output_dir
 from . import compat
 from .options import CONTAINERS, ENGINES, RESOLUTION
+from .quiet import without_gpu_noise
 from .stage import reframe
 
 
@@ -78,7 +79,7 @@ def render_still(scene: bpy.types.Scene, frame: int, path: str | Path) -> Path:
     scene.frame_set(frame)
     previous, scene.render.filepath = scene.render.filepath, str(path)
     try:
-        with bpy.context.temp_override(scene=scene):
+        with without_gpu_noise(), bpy.context.temp_override(scene=scene):
             bpy.ops.render.render(write_still=True, scene=scene.name)
     finally:
         scene.render.filepath = previous
@@ -122,7 +123,7 @@ def render_video(scene: bpy.types.Scene, path: str | Path) -> Path:
     with tempfile.TemporaryDirectory(dir=path.parent, prefix=".render-") as work:
         settings.filepath = str(Path(work) / "video")  # Blender appends range and extension
         try:
-            with bpy.context.temp_override(scene=scene):
+            with without_gpu_noise(), bpy.context.temp_override(scene=scene):
                 bpy.ops.render.render(animation=True, scene=scene.name)
         finally:
             settings.filepath = previous
@@ -156,7 +157,8 @@ def render_output(scene: bpy.types.Scene, animation: bool = False, quick: bool =
     if not animation:
         settings.filepath = target  # a still is written to the path as it stands
     try:
-        with preview(scene) if quick else nullcontext(), bpy.context.temp_override(scene=scene):
+        with preview(scene) if quick else nullcontext(), without_gpu_noise(), \
+                bpy.context.temp_override(scene=scene):
             bpy.ops.render.render(animation=animation, write_still=not animation,
                                   scene=scene.name)
     finally:

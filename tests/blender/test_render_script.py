@@ -105,6 +105,7 @@ def test_the_video_container_follows_the_extension_and_frames_pick_the_range(
     proc = run("--motion", "bending", "--frames", "60-64", "--video", str(video),
                "--resolution", "64x48")
     assert proc.returncode == 0, proc.stderr
+    assert "EGL" not in proc.stderr
     assert video.read_bytes()[:4] == magic
     assert f"video: {video} (frames 60-64)" in proc.stdout
     assert sorted(p.name for p in tmp_path.iterdir()) == [video.name]  # no PNGs, no out/
@@ -117,6 +118,7 @@ def test_arms_animation_render_is_the_same_command(tmp_path):
                            "--resolution", "64x48"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert [p.name for p in out.iterdir()] == ["lifting_0125.png"]
+    assert "EGL" not in proc.stderr  # Blender's harmless EGL_BAD_MATCH lines kept out
     bad = subprocess.run([sys.executable, "-m", "arms_animation", "render", "--stature", "9",
                           "--out", str(tmp_path / "no")], capture_output=True, text=True,
                          timeout=120)
