@@ -14,6 +14,18 @@ VIEWS = {
     "top": (0.0, 0.0, 1.0),  # the figure's front at the top of the image
 }
 DEFAULT_VIEW = "three-quarter"
+
+
+def view_id(word: str) -> str:
+    """A view's Blender enum identifier: upper case, like every enum of the add-on."""
+    return word.upper().replace("-", "_")
+
+
+def view_word(name: str) -> str:
+    """A view's word (``three-quarter``) from itself or from its identifier (``THREE_QUARTER``)."""
+    return name.strip().lower().replace("_", "-")
+
+
 RESOLUTION = (640, 480)  # the quick preview's and the render script's default
 # Video containers by file extension (Blender's ffmpeg format ids); the codec is H.264.
 CONTAINERS = {".mp4": "MPEG4", ".mkv": "MKV", ".avi": "AVI"}

@@ -4,15 +4,15 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, StringProperty
 
 from ..core.anthropometry import DEFAULT_STATURE, MAX_STATURE, MIN_STATURE
-from .options import DEFAULT_VIEW, RESOLUTION, VIEWS
+from .options import DEFAULT_VIEW, RESOLUTION, VIEWS, view_id
 
 MOTIONS = (
     ("BENDING", "Bending", "The paper's elbow-bending animation"),
     ("LIFTING", "Lifting", "The paper's arm-lifting animation"),
     ("FILE", "Motion file", "Your own motion file (TOML; see docs/motion-format.md)"),
 )
-VIEW_ITEMS = tuple((name, name.replace("-", " ").capitalize(), f"Look at the figure from the "
-                    f"{name.replace('-', ' ')}") for name in VIEWS)
+VIEW_ITEMS = tuple((view_id(name), name.replace("-", " ").capitalize(),
+                    f"Look at the figure from the {name.replace('-', ' ')}") for name in VIEWS)
 
 
 def stature_property() -> FloatProperty:
@@ -48,6 +48,6 @@ class ArmsAnimationSettings(bpy.types.PropertyGroup):
     clamp: clamp_property()
     # No update= callback: under the bpy 4.2 module one segfaults the interpreter at exit.
     # Aim Camera applies the view; renders from the panel use it.
-    view: EnumProperty(name="View", items=VIEW_ITEMS, default=DEFAULT_VIEW,
+    view: EnumProperty(name="View", items=VIEW_ITEMS, default=view_id(DEFAULT_VIEW),
                        description="Where the add-on's camera looks from (Aim Camera applies it)")
     quick: quick_property()

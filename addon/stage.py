@@ -20,7 +20,7 @@ from mathutils import Matrix, Vector
 from ..core.anthropometry import ANKLE_HEIGHT
 from . import compat
 from .figure import HAND, material
-from .options import DEFAULT_VIEW, VIEWS
+from .options import DEFAULT_VIEW, VIEWS, view_word
 
 STAGE_KEY = "arms_animation_stage"  # custom property: camera, light or ground
 BACKGROUND = (0.01, 0.012, 0.02)
@@ -100,12 +100,13 @@ def build_stage(scene: bpy.types.Scene, positions: np.ndarray, stature: float,
 
 
 def check_view(view: str) -> str:
+    """The view's word (``three-quarter``), given it or the panel's ``THREE_QUARTER``."""
     from ..core.errors import ArmsAnimationError
 
-    if view not in VIEWS:
+    if not isinstance(view, str) or view_word(view) not in VIEWS:
         raise ArmsAnimationError(f"unknown view {view!r} (expected {', '.join(VIEWS)})",
                                  option="view")
-    return view
+    return view_word(view)
 
 
 def reframe(scene: bpy.types.Scene, view: str | None = None) -> None:

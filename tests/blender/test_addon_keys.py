@@ -142,6 +142,25 @@ def test_the_panel_draws_every_setting_and_button(model, motion):
     assert ("filepath" in log) == (motion == "FILE")
 
 
+def test_every_enum_of_the_add_on_names_its_items_in_upper_case(scene):
+    """One convention (Blender's): ``view = 'THREE_QUARTER'`` as ``motion = 'BENDING'``."""
+    from arms_animation.addon import operators, properties
+
+    rnas = {"settings": properties.ArmsAnimationSettings.bl_rna}
+    for cls in operators.CLASSES:  # an operator's own properties, as F3 and scripts see them
+        group, name = cls.bl_idname.split(".")
+        rnas[cls.bl_idname] = getattr(getattr(bpy.ops, group), name).get_rna_type()
+    enums = {(where, prop.identifier): [item.identifier for item in prop.enum_items]
+             for where, rna in rnas.items() for prop in rna.properties
+             if prop.type == "ENUM" and not prop.identifier.startswith("bl_")}
+    assert {("settings", "view"), ("settings", "motion"),
+            ("arms_animation.import_recording", "markers")} <= set(enums)
+    for where, identifiers in enums.items():
+        assert identifiers and all(name == name.upper() for name in identifiers), where
+    scene.arms_animation.view = "THREE_QUARTER"
+    assert scene.arms_animation.view == "THREE_QUARTER"
+
+
 LEAVES = ('name = "leaves"\nfps = 25\nframes = 10\n'
           '[joints.head]\nkeys = [{ frame = 1, axis = "Z", angle = 0 },'
           ' { frame = 10, axis = "Z", angle = 40 }]\n'

@@ -12,7 +12,7 @@ import pytest
 
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 
-from arms_animation.addon.options import VIEWS  # noqa: E402
+from arms_animation.addon.options import VIEWS, view_id  # noqa: E402
 from arms_animation.core.skeleton import NODES  # noqa: E402
 
 WIDTH, HEIGHT = 320, 240
@@ -69,7 +69,7 @@ def test_the_startup_scene_keeps_its_objects_and_the_camera_sees_the_figure(star
     model = find_model(scene)
     assert scene.camera.name.startswith("Arms Animation")
     for view in VIEWS:
-        scene.arms_animation.view = view
+        scene.arms_animation.view = view_id(view)
         assert bpy.ops.arms_animation.aim_camera() == {"FINISHED"}
         for frame in (1, 67, 125):
             scene.frame_set(frame)
@@ -152,9 +152,9 @@ def test_aim_camera_moves_the_camera_to_the_panels_view(startup):
     scene = startup
     bpy.ops.arms_animation.create_model(stature=1.75)
     seen = {}
-    for view in ("front", "side", "top"):
+    for view in ("FRONT", "SIDE", "TOP"):
         scene.arms_animation.view = view
         assert bpy.ops.arms_animation.aim_camera() == {"FINISHED"}
         seen[view] = tuple(round(v, 3) for v in scene.camera.matrix_world.col[2][:3])
     assert len(set(seen.values())) == 3  # three different looking directions
-    assert seen["top"][2] > 0.9  # from above, the camera's backward axis points up
+    assert seen["TOP"][2] > 0.9  # from above, the camera's backward axis points up
