@@ -94,10 +94,22 @@ def _error_figure(figure_type, error_mm: np.ndarray, fps: float, first_frame: in
             ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9, frameon=False,
                       title="joint  (mm)", title_fontsize=9)
     axes[-1].set_xlabel(f"time (s) from frame {first_frame}")
-    overall = np.sqrt(np.nanmean(error_mm ** 2)) if np.isfinite(error_mm).any() else np.nan
     figure.suptitle(_titled(title, "distance from the fitted tree to each measured joint "
-                            f"centre (overall RMSE {overall:.1f} mm)"), fontsize=12)
+                            f"centre ({rmse_summary(error_mm)})"), fontsize=12)
     return figure
+
+
+def rmse_summary(error_mm: np.ndarray) -> str:
+    """Both RMSE figures, named as ``fit`` prints them: the 12 limb joints' (the fit's target,
+    ``rmse_mm`` in the report and ``summary.csv``) and every joint's (``rmse_all_mm``)."""
+    from ..core.fit import LIMB_JOINTS
+
+    def rmse(values: np.ndarray) -> str:
+        values = values[np.isfinite(values)]
+        return f"{round(float(np.sqrt(np.mean(values ** 2))), 3):.2f}" if values.size else "-"
+
+    limbs = error_mm[:, [INDEX[node] for node in LIMB_JOINTS]]
+    return f"RMSE {rmse(limbs)} mm over the limb joints, {rmse(error_mm)} mm over all"
 
 
 def _stick_figure(figure_type, fitted: np.ndarray, measured: np.ndarray, fps: float,

@@ -79,3 +79,22 @@ def test_segments_to_unmeasured_joints_are_drawn_apart_from_measured_ones(tmp_pa
         pixels = np.round(imread(sticks)[..., :3] * 255)
         grey.append(int(np.all(pixels == 153, axis=-1).sum()))  # #999999
     assert grey[1] > grey[0] + 200
+
+
+def test_the_error_plot_names_both_rmse_figures_as_fit_prints_them(tmp_path, trial):
+    """One figure, one name: error.png's title says what ``fit`` says, limb joints and all."""
+    import subprocess
+
+    from arms_animation.core.c3d import read_c3d
+    from arms_animation.core.fit import fit
+
+    printed = subprocess.run([sys.executable, "-m", "arms_animation", "fit", str(trial), "-o",
+                              str(tmp_path / "fit.c3d")], capture_output=True, text=True,
+                             timeout=120)
+    assert printed.returncode == 0, printed.stderr
+    (line,) = [row for row in printed.stdout.splitlines() if row.startswith("RMSE ")]
+    result = fit(read_c3d(trial))
+    error_mm = 1000.0 * np.linalg.norm(result.animation.positions - result.centres.positions,
+                                       axis=-1)
+    assert plots.rmse_summary(error_mm) == line
+    assert "over the limb joints" in line and "over all" in line
