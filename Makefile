@@ -46,6 +46,7 @@ benchmark: $(VENV)/.installed
 	$(PY) benchmarks/core_speed.py
 	$(PY) benchmarks/joint_centres_speed.py
 	$(PY) benchmarks/blender_speed.py
+	$(PY) benchmarks/refine_cost.py
 
 clean:
 	rm -rf $(OUT) build dist wheels
