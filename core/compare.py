@@ -33,6 +33,7 @@ class Trial:
     positions: np.ndarray | None  # (frames, 15, 3) metres, NaN = missing; None: not known
     space: tuple[str, str, str] | None  # ("model" | "lab", X_SCREEN, Y_SCREEN) of positions
     strikes: dict[str, np.ndarray]  # "Left" / "Right" -> 0-based frames of foot strikes
+    events: int | None = None  # events in the file's EVENT group; None: it has no EVENT group
 
     @property
     def frames(self) -> int:
@@ -67,8 +68,9 @@ def trial(path: str) -> Trial:
     if positions is not None:
         still = np.nanmax(np.abs(positions[:, INDEX["back"]]), initial=0.0) < 1e-9
         space = ("model" if still else "lab", recording.x_screen, recording.y_screen)
+    events = len(recording.events()) if "EVENT" in recording.parameters else None
     return Trial(str(path), recording.rate, recording.first_frame, angles, source, positions,
-                 space, foot_strikes(recording))
+                 space, foot_strikes(recording), events)
 
 
 def _is_angle(recording: Recording, label: str) -> bool:
@@ -223,10 +225,7 @@ def _per_cycle(a: Trial, b: Trial) -> dict:
             strikes = t.strikes.get(side, np.array([], dtype=int))
             spans.append(list(zip(strikes[:-1], strikes[1:], strict=True)))
         if not spans[0] or not spans[1]:
-            missing = a if not spans[0] else b
-            raise ArmsAnimationError(
-                f"{missing.path}: fewer than two {side.lower()} foot strikes in its EVENT "
-                "group, so no gait cycle to compare", option="cycles")
+            raise _no_cycles(a if not spans[0] else b, side)
         rows = []
         for span_a, span_b in zip(spans[0], spans[1], strict=False):
             labels = _angle_rms(a, b, None, None, spans=(span_a, span_b))
@@ -238,6 +237,20 @@ def _per_cycle(a: Trial, b: Trial) -> dict:
             })
         out[side] = rows
     return out
+
+
+def _no_cycles(t: Trial, side: str) -> ArmsAnimationError:
+    """Why ``t`` has no gait cycle on ``side``, and where foot strikes come from."""
+    where = ("no foot strikes to cut gait cycles at: mark them in Vicon Nexus or Mokka, or with "
+             "a gait-event detector, and compare again")
+    if t.events is None:
+        why = f"has no EVENT group, so {where}"
+    elif t.events == 0:
+        why = f"its EVENT group holds no events, so {where}"
+    else:
+        why = (f"fewer than two {side.lower()} foot strikes among the {t.events} events of its "
+               "EVENT group, so no gait cycle to compare")
+    return ArmsAnimationError(f"{t.path}: {why}", option="cycles")
 
 
 def table(result: dict) -> str:

@@ -112,3 +112,14 @@ def test_fitting_on_the_way_reads_the_same_angles_as_the_files_own(tmp_path):
         # a straight arm (lifting) shows no twist to joint centres: shoulder z is the fit's guess
         assert own[0] > 10 and np.allclose(own[:2], fitted[:2], atol=0.5), label
     assert figures[True]["positions"]["LWJC"]["rmse_mm"] > 100  # both in the model's space
+
+
+def test_cycles_of_a_file_without_events_say_so_and_where_events_come_from(tmp_path):
+    ours = tmp_path / "bending.c3d"
+    assert run("generate", "bending", "-o", ours, "--angles").returncode == 0
+    result = run("compare", ours, ours, "--cycles")
+    assert result.returncode == 2 and result.stdout == ""
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f"error: {ours}: has no EVENT group, so no foot strikes")
+    assert "Vicon Nexus or Mokka" in line and "gait-event detector" in line
+    assert line.endswith("(option --cycles)")
