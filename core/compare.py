@@ -1,6 +1,6 @@
-"""Two C3D files side by side: joint-angle and joint-position differences (issue 9, point 4).
+"""Two C3D files side by side: joint-angle and joint-position differences.
 
-Each file becomes a ``Trial``: its clinical angles (SPEC section 12) and,
+Each file becomes a ``Trial``: its clinical angles (``core/angles.py``) and,
 where it has them, its 15 joint centres. A file that carries all twelve angle
 points (ours with angles, a Plug-in Gait output) is read as it is; any other
 is fitted on the way with the default options. Curves are compared over time
@@ -18,8 +18,10 @@ from .angles import ANGLE_LABELS, ANGLE_SOURCES, anatomy, clinical_angles
 from .c3d import Recording, read_c3d
 from .errors import ArmsAnimationError
 from .skeleton import INDEX, LABELS, MAIN_CHILD
+from .subject import body_frame
 
 SAMPLES = 101  # 0, 1, ..., 100 % of a file or a cycle
+SAME_ROOT = 0.1  # m: roots closer than this (median) are one place; trials walk metres apart
 HINGE_LABELS = tuple(label for label in ANGLE_LABELS if anatomy(ANGLE_SOURCES[label][0]).hinge)
 
 
@@ -132,8 +134,9 @@ def compare(a: Trial, b: Trial, *, frames_as_is: bool = False, cycles: bool = Fa
     """The differences as plain data (what the command line writes as JSON).
 
     ``{"angles": {label: {"rms_deg": [x, y, z]}}, "positions": {LABEL: {"rmse_mm": e}}, ...}``;
-    positions only when both files have joint centres in the same space; a
-    hinge's y and z, which do not apply, as 0; ``None`` where no sample is
+    positions only when both files have joint centres, and ``positions_as``
+    says how they were compared (as they stand, or after aligning the root);
+    a hinge's y and z, which do not apply, as 0; ``None`` where no sample is
     valid in both.
     """
     if frames_as_is:
@@ -156,8 +159,10 @@ def compare(a: Trial, b: Trial, *, frames_as_is: bool = False, cycles: bool = Fa
         "angles_from": [a.angles_from, b.angles_from],
         "angles": _angle_rms(a, b, cut_a, cut_b),
     }
-    if a.positions is not None and b.positions is not None and a.space == b.space:
-        result["positions"] = _position_rmse(a.positions, b.positions, cut_a, cut_b)
+    if a.positions is not None and b.positions is not None:
+        pa, pb = _on(a.positions, cut_a), _on(b.positions, cut_b)
+        result["positions_as"], pa, pb = _comparable(pa, pb, a.space == b.space)
+        result["positions"] = _position_rmse(pa, pb)
     if cycles:
         result["cycles"] = _per_cycle(a, b)
     return result
@@ -210,8 +215,33 @@ def _angle_rms(a: Trial, b: Trial, cut_a, cut_b, spans=None) -> dict:
     return out
 
 
-def _position_rmse(pa: np.ndarray, pb: np.ndarray, cut_a, cut_b) -> dict:
-    distance = np.linalg.norm(_on(pa, cut_a) - _on(pb, cut_b), axis=-1)  # (samples, 15)
+def _comparable(pa: np.ndarray, pb: np.ndarray, same_space: bool):
+    """How two files' joint centres compare, in words, and the positions to compare.
+
+    As they stand only where the roots run together (the same trial fitted
+    twice, or both at our model's origin); else the distance between where
+    two trials walked would swamp how: each file is then taken into its own
+    root frame (origin BACK, z toward NECK, x from LHJC to RHJC).
+    """
+    apart = np.linalg.norm(pa[:, INDEX["back"]] - pb[:, INDEX["back"]], axis=-1)
+    apart = apart[np.isfinite(apart)]
+    if same_space and apart.size and np.median(apart) < SAME_ROOT:
+        return (f"as they stand: the roots run together (median {np.median(apart) * 1000:.0f} mm "
+                "apart: the same trial, or both at our model's origin)"), pa, pb
+    return ("after aligning the root: each file's joint centres in its own root frame (origin "
+            "BACK, z toward NECK, x from LHJC to RHJC), as the files' roots do not run "
+            "together"), _in_root_frame(pa), _in_root_frame(pb)
+
+
+def _in_root_frame(p: np.ndarray) -> np.ndarray:
+    """(samples, 15, 3) joint centres relative to BACK, in the axes of the trunk's root."""
+    frame = body_frame(p[:, INDEX["back"]], p[:, INDEX["neck"]], p[:, INDEX["left_hip"]],
+                       p[:, INDEX["right_hip"]])  # columns x, y, z per sample
+    return (p - p[:, INDEX["back"]][:, None]) @ frame  # rows: R^T (p - back)
+
+
+def _position_rmse(pa: np.ndarray, pb: np.ndarray) -> dict:
+    distance = np.linalg.norm(pa - pb, axis=-1)  # (samples, 15)
     rmse = _rms(distance) * 1000.0
     return {label: {"rmse_mm": _number(rmse[i])} for i, label in enumerate(LABELS)}
 
@@ -261,7 +291,7 @@ def table(result: dict) -> str:
     for label, value in result["angles"].items():
         lines.append(f"  {label:<32}" + "".join(_cell(v, 9) for v in value["rms_deg"]))
     if "positions" in result:
-        lines += ["", "joint centre RMSE (mm)"]
+        lines += ["", "joint centre RMSE (mm)", f"  compared {result['positions_as']}"]
         lines += [f"  {label:<32}{_cell(value['rmse_mm'], 9)}"
                   for label, value in result["positions"].items()]
     for side, rows in result.get("cycles", {}).items():

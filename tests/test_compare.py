@@ -1,4 +1,4 @@
-"""``compare``: two C3D files as joint-angle and joint-position differences (issue 9, point 4)."""
+"""``compare``: two C3D files as joint-angle and joint-position differences."""
 
 import json
 import subprocess
@@ -40,6 +40,32 @@ def test_a_recording_and_its_fit_compare_cycle_by_cycle(tmp_path):
     figures = json.loads(out.read_text())
     assert len(figures["cycles"]["Left"]) == 2 and len(figures["cycles"]["Right"]) == 3
     assert max(figures["angles"]["LElbowAngles"]["rms_deg"]) < 2.0
+    # one trial: its positions compare as they stand, within the fit's millimetres
+    assert figures["positions_as"].startswith("as they stand: the roots run together")
+    assert "compared as they stand" in result.stdout
+    assert max(v["rmse_mm"] for v in figures["positions"].values()) < 15
+
+
+def test_two_trials_compare_positions_after_aligning_the_root_not_where_they_were(tmp_path):
+    """A walk against a standing trial of the same subject, metres apart in one lab."""
+    from arms_animation.core import compare
+    from arms_animation.core.skeleton import INDEX
+
+    static = SAMPLES / "PiG_Calibration-FlatFoot-Full.c3d"
+    a, b = compare.trial(str(PIG)), compare.trial(str(static))
+    apart = np.nanmedian(np.linalg.norm(compare.resample(a.positions[:, INDEX["back"]])
+                                        - compare.resample(b.positions[:, INDEX["back"]]),
+                                        axis=-1))
+    assert apart > 0.5  # where they were: most of a metre apart in the median
+    out = tmp_path / "two.json"
+    result = run("compare", PIG, static, "--json", out)
+    assert result.returncode == 0, result.stderr
+    figures = json.loads(out.read_text())
+    assert figures["positions_as"].startswith("after aligning the root")
+    assert "compared after aligning the root" in result.stdout
+    rmse = {label: v["rmse_mm"] for label, v in figures["positions"].items()}
+    assert rmse["BACK"] == 0 and max(rmse.values()) < 400  # posture: walking against standing
+    assert rmse["LHJC"] < 30 and rmse["RHJC"] < 30  # the pelvis itself barely differs
 
 
 def test_a_shifted_copy_differs_by_the_shift(tmp_path):
