@@ -342,37 +342,35 @@
     for (const button of document.querySelectorAll("[data-view]")) {
       button.addEventListener("click", () => setView(button.dataset.view));
     }
-    const layers = $("layers"), legend = $("legend");
-    const layer = (text, colour, checked, onChange) => {
+    const layers = $("layers");
+    const swatch = (colour) => {
+      const dot = document.createElement("i");
+      dot.className = "swatch";
+      dot.style.background = colour;
+      return dot;
+    };
+    const layer = (text, colour, onChange) => {
       const label = document.createElement("label");
       const box = document.createElement("input");
       box.type = "checkbox";
-      box.checked = checked;
+      box.checked = true;
       box.addEventListener("change", () => { onChange(box.checked); redraw(); });
-      label.append(box, document.createTextNode(" " + text));
+      label.append(box, swatch(colour), document.createTextNode(text));
       layers.appendChild(label);
-      const key = document.createElement("span");
-      const dot = document.createElement("i");
-      dot.style.background = colour;
-      key.append(dot, document.createTextNode(text));
-      legend.appendChild(key);
     };
     for (const g of groups) {
-      layer(g.name + " (" + g.n + ")", COLOURS[g.name] || "#ddd", true,
-        (on) => { g.visible = on; });
+      layer(g.name + " (" + g.n + ")", COLOURS[g.name] || "#ddd", (on) => { g.visible = on; });
     }
     if (plates.length) {
-      layer("force plates (" + plates.length + ")", COLOURS.force, true,
+      layer("force plates (" + plates.length + ")", COLOURS.force,
         (on) => { state.plates = on; });
     }
     if (groups.some((g) => g.segments.length)) {
-      for (const [text, colour] of [["left", COLOURS.left], ["right", COLOURS.right]]) {
-        const key = document.createElement("span");
-        const dot = document.createElement("i");
-        dot.style.background = colour;
-        key.append(dot, document.createTextNode(text + " segments"));
-        legend.appendChild(key);
-      }
+      const key = document.createElement("span");
+      key.className = "key";
+      key.append(swatch(COLOURS.left), document.createTextNode("left "),
+        swatch(COLOURS.right), document.createTextNode("right"));
+      layers.appendChild(key);
     }
     const marks = $("marks");
     for (const e of data.events) {
