@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: demo test test-bpy42 benchmark clean
+.PHONY: demo test test-bpy42 benchmark clean chromium
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,10 +20,16 @@ demo: $(VENV)/.installed
 	$(PY) scripts/render_frames.py --motion lifting --frames 1,26,63,108 --view side --out $(OUT)/frames
 	$(PY) scripts/build_extension.py --output-dir $(OUT)/extension
 
-test: $(VENV)/.installed $(VENV)-numpy2/.installed
+test: $(VENV)/.installed $(VENV)-numpy2/.installed chromium
 	$(PY) -m ruff check .
 	$(PY) -m pytest
 	$(VENV)-numpy2/bin/python -m pytest -p no:cacheprovider tests --ignore=tests/blender
+
+# The browser the viewer's tests drive: the system's chromium (Playwright downloads none).
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+chromium:
+	@command -v chromium >/dev/null 2>&1 || { $(SUDO) apt-get update -q && \
+		$(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium; }
 
 # The core again under numpy 2 (bpy 5.0 pins numpy 1.26; a pip install of the core alone may not).
 $(VENV)-numpy2/.installed: pyproject.toml
@@ -46,6 +52,7 @@ benchmark: $(VENV)/.installed
 	$(PY) benchmarks/core_speed.py
 	$(PY) benchmarks/joint_centres_speed.py
 	$(PY) benchmarks/blender_speed.py
+	$(PY) benchmarks/viewer_speed.py
 
 clean:
 	rm -rf $(OUT) build dist wheels

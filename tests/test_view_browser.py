@@ -8,6 +8,7 @@ markers are, projected here from the file as ezc3d reads it.
 
 import io
 import shutil
+import time
 
 import ezc3d
 import numpy as np
@@ -65,7 +66,7 @@ class Opened:
                                                   route.continue_()))
         self.url = path.as_uri()
         self.page.goto(self.url)
-        self.page.wait_for_function("window.armsViewer && window.armsViewer.ready")
+        until(self.page, "window.armsViewer && window.armsViewer.ready")
 
     def frame(self):
         return self.page.evaluate("armsViewer.frame")
@@ -85,6 +86,14 @@ def opened(browser):
     yield open_page
     for page in made:
         page.context.close()
+
+
+def until(page, expression, timeout=30.0):
+    """Poll from here: the page's policy refuses the eval Playwright's waiting runs in it."""
+    end = time.monotonic() + timeout
+    while not page.evaluate(expression):
+        assert time.monotonic() < end, f"the page never said {expression}"
+        time.sleep(0.01)
 
 
 def settle(page):
@@ -187,7 +196,7 @@ def test_the_slider_sets_the_frame_and_the_angle_cursor_follows(pages, opened):
     assert slider.get_attribute("id") == "frame"
     frames = page.page.evaluate("armsViewer.frames")
     chart = page.page.locator(".chart canvas").first.bounding_box()
-    cursor = page.page.locator(".chart .cursor").first
+    cursor = page.page.locator("#curves .cursor")
     assert abs(cursor.bounding_box()["x"] - chart["x"]) < 1.5
     slider.fill("200")  # sets the value and sends an input event, as a user's drag does
     assert page.frame() == 200

@@ -53,7 +53,7 @@
 
   const state = {
     frame: 0, playing: false, speed: 1, loop: true, labels: false, plates: true,
-    yaw: 0, pitch: 5, distance: data.bounds.radius * 3.2,
+    yaw: 0, pitch: 5, distance: data.bounds.radius * 2.2,
     target: data.bounds.centre.slice(), fov: 40,
   };
   const canvas = $("view"), ctx = canvas.getContext("2d");
@@ -99,6 +99,7 @@
     canvas.height = Math.max(1, Math.round(canvas.clientHeight * ratio));
     ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
     drawCurves();
+    placeCursors();
     redraw();
   }
 
@@ -215,8 +216,22 @@
 
   // ---- curves: drawn once per size; the cursor is one CSS variable per frame ------------------
   const charts = [];
+  let cursor = null, cursorLeft = 0, cursorWidth = 0;
   function buildCurves() {
     const panel = $("curves");
+    if (curves.length) {
+      const key = document.createElement("div");
+      key.className = "curve-key";
+      ["x", "y", "z"].forEach((axis, k) => {
+        const part = document.createElement("span");
+        part.style.color = CURVE_COLOURS[k];
+        part.textContent = axis + " ";
+        key.appendChild(part);
+      });
+      key.appendChild(document.createTextNode("components; events: left blue, right orange, " +
+        "strike solid, off dashed"));
+      panel.appendChild(key);
+    }
     let heading = null;
     for (const c of curves) {
       if (c.group !== heading) {
@@ -231,15 +246,23 @@
       name.className = "name";
       name.textContent = c.label + (c.unit ? " (" + c.unit + ")" : "");
       const chart = document.createElement("canvas");
-      const cursor = document.createElement("div");
-      cursor.className = "cursor";
-      box.append(name, chart, cursor);
+      box.append(name, chart);
       panel.appendChild(box);
       charts.push({ curve: c, box, canvas: chart });
+    }
+    if (charts.length) {
+      cursor = document.createElement("div"); // one line down every chart: they share x
+      cursor.className = "cursor";
+      panel.appendChild(cursor);
     }
   }
 
   function drawCurves() {
+    if (cursor) {
+      cursor.style.height = $("curves").scrollHeight + "px";
+      cursorLeft = charts[0].box.offsetLeft + charts[0].canvas.offsetLeft;
+      cursorWidth = charts[0].canvas.clientWidth;
+    }
     for (const { curve, canvas: chart } of charts) {
       const ratio = window.devicePixelRatio || 1;
       const w = chart.clientWidth, h = chart.clientHeight;
@@ -286,16 +309,33 @@
   }
 
   // ---- the frame and playback -----------------------------------------------------------------
+  let readAt = 0;
   function setFrame(f) {
     f = Math.max(0, Math.min(frames - 1, Math.round(f)));
     state.frame = f;
+    placeCursors();
+    redraw();
+    // While playing, the slider and the numbers follow at 15 Hz: each change relays out
+    // and repaints the bars, the costliest part of a frame; a chosen frame shows at once.
+    const now = performance.now();
+    if (state.playing && now - readAt < 66) return;
+    readAt = now;
+    showFrame();
+  }
+
+  function showFrame() {
+    const f = state.frame;
     if (Number(slider.value) !== f) slider.value = String(f);
     $("frame-number").textContent = "frame " + (data.firstFrame + f) + " / " +
       (data.firstFrame + frames - 1);
     $("frame-time").textContent = (f / data.rate).toFixed(3) + " s";
-    const t = frames > 1 ? f / (frames - 1) : 0;
-    $("curves").style.setProperty("--t", String(t)); // every chart's cursor follows it
-    redraw();
+  }
+
+  function placeCursors() { // one moved layer, no new layout: cheap at every frame
+    if (!cursor) return;
+    const t = frames > 1 ? state.frame / (frames - 1) : 0;
+    const x = cursorLeft + t * Math.max(cursorWidth - 1, 0);
+    cursor.style.transform = "translateX(" + x + "px)";
   }
 
   let clock = null, carried = 0;
@@ -321,13 +361,14 @@
     if (on && !state.loop && state.frame >= frames - 1) setFrame(0);
     state.playing = on && frames > 1;
     $("play").textContent = state.playing ? "Pause" : "Play";
+    if (!state.playing) showFrame();
     if (state.playing) { clock = null; carried = 0; requestAnimationFrame(tick); }
   }
 
   function setView(name) {
     [state.yaw, state.pitch] = VIEWS[name];
     state.target = data.bounds.centre.slice();
-    state.distance = data.bounds.radius * 3.2;
+    state.distance = data.bounds.radius * 2.2;
     redraw();
   }
 
