@@ -202,6 +202,8 @@ def test_the_page_is_little_more_than_its_arrays(tmp_path):
     assert view(source, "-o", page) == 0
     raw = 5000 * 15 * 3 * 4
     assert raw < page.stat().st_size <= 1.4 * raw + 3e6
+    (group,) = scene_data(page)["groups"]  # a generate output: our joints, joined
+    assert group["name"] == "joint centres" and len(group["segments"]) == 14
 
 
 def test_the_default_page_is_named_after_the_file_here(trial, tmp_path, monkeypatch):

@@ -19,6 +19,7 @@ from playwright.sync_api import sync_playwright
 from test_view import HOSTILE, hostile_recording
 
 from arms_animation.cli import main
+from arms_animation.core.c3d import write_c3d
 
 VIEWPORT = {"width": 1100, "height": 700}
 
@@ -170,6 +171,31 @@ def test_the_markers_are_drawn_where_the_camera_puts_them(name, source, up, fram
     assert np.mean(nearest < 5) > 0.98  # ... and nothing of their colour elsewhere
     height, width = np.ptp(ys), np.ptp(xs)
     assert height > 1.3 * width  # a walker seen from the front stands upright
+
+
+def test_a_gap_is_not_drawn_at_the_origin(tmp_path, opened):
+    frames = 40
+    markers = np.array([[0.4, 0.0, 0.2], [-0.4, 0.0, 0.2], [0.0, 0.0, 0.0]])  # and the origin
+    positions = np.tile(markers[:2], (frames, 1, 1))
+    positions[10:20, 1] = np.nan  # the second marker is lost for ten frames
+    source, path = tmp_path / "gap.c3d", tmp_path / "gap.html"
+    write_c3d(source, positions, 50, labels=["KEPT", "LOST"], descriptions=["", ""])
+    assert main(["view", str(source), "-o", str(path)]) == 0
+    page = opened(path).page
+    camera = page.evaluate("armsViewer.camera()")
+    kept, lost, origin = projected(camera, markers)
+    assert 0 < origin[0] < camera["width"] and 0 < origin[1] < camera["height"]  # in view
+
+    def white_near(rgb, x, y):
+        return marker_pixels(rgb)[int(y) - 3:int(y) + 4, int(x) - 3:int(x) + 4].any()
+
+    for frame, lost_shown in ((5, True), (15, False)):
+        page.evaluate(f"armsViewer.setFrame({frame})")
+        settle(page)
+        rgb = canvas_pixels(page)
+        assert white_near(rgb, *kept) and white_near(rgb, *lost) == lost_shown
+        assert not white_near(rgb, *origin)
+        assert marker_pixels(rgb).sum() < (2 if lost_shown else 1) * 80  # no third point
 
 
 def test_a_y_up_lab_stands_on_the_page_floor(pages, opened):
