@@ -22,13 +22,19 @@ def add(commands) -> None:
     p.add_argument("--fit", action="store_true",
                    help="fit the model to the recording and show the fit with it")
     fit = p.add_argument_group("fit options (with --fit; as for the fit command)")
-    fit.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml")
-    fit.add_argument("--static", metavar="STATIC.c3d")
-    fit.add_argument("--marker-diameter", type=_millimetres, metavar="MM")
-    fit.add_argument("--refine", action="store_true")
-    fit.add_argument("--fill-gaps", type=int, default=0, metavar="N")
-    fit.add_argument("--lowpass", type=float, default=0.0, metavar="HZ")
-    fit.add_argument("--clamp", action="store_true")
+    fit.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml",
+                     help="which markers make the joint centres (docs/marker-sets.md)")
+    fit.add_argument("--static", metavar="STATIC.c3d",
+                     help="take the subject's offsets from this standing trial")
+    fit.add_argument("--marker-diameter", type=_millimetres, metavar="MM",
+                     help="marker diameter in mm (default: the file's PROCESSING value)")
+    fit.add_argument("--refine", action="store_true", help="refine by least squares")
+    fit.add_argument("--fill-gaps", type=int, default=0, metavar="N",
+                     help="interpolate gaps of at most N frames in the joint centres")
+    fit.add_argument("--lowpass", type=float, default=0.0, metavar="HZ",
+                     help="zero-lag Butterworth low-pass of the joint centres")
+    fit.add_argument("--clamp", action="store_true",
+                     help="limit articulations to the anatomical ranges")
     p.set_defaults(run=run)
 
 

@@ -10,6 +10,7 @@ import json
 import os
 import subprocess
 import sys
+from dataclasses import replace
 
 import ezc3d
 import numpy as np
@@ -166,6 +167,18 @@ def test_the_force_pushes_up_from_inside_the_plate(name, types):
         inside = (np.abs(local[:, :2]) <= half[:2] + 0.02).all(axis=1)
         assert inside.mean() > 0.95 and np.allclose(local[:, 2], 0, atol=1e-6)
     assert loaded > 50
+
+
+def test_a_plate_of_another_type_is_outlined_with_a_warning():
+    recording = read_c3d(SAMPLES / "PiG_Motion-FlatFoot-Full.c3d")
+    parameters = dict(recording.parameters)
+    parameters["FORCE_PLATFORM"] = {**parameters["FORCE_PLATFORM"], "TYPE": np.array([2, 6])}
+    warnings = []
+    first, second = force_plates(replace(recording, parameters=parameters),
+                                 np.array([0, 0, 1.0]), warnings)
+    assert np.isfinite(first.force).any() and np.isnan(second.force).all()
+    assert second.corners.shape == (4, 3)
+    assert len(warnings) == 1 and "plate 2 is of type 6" in warnings[0]
 
 
 def test_hostile_strings_stay_inside_the_data(tmp_path):

@@ -232,6 +232,15 @@ def test_the_slider_sets_the_frame_and_the_angle_cursor_follows(pages, opened):
     slider.focus()
     page.page.keyboard.press("ArrowRight")  # the slider's own key, one input event
     assert page.frame() == 201 and slider.input_value() == "201"
+    events = page.page.evaluate("JSON.parse(document.getElementById('scene-data')"
+                                ".textContent).events")
+    marks = page.page.locator("#marks .mark")
+    assert marks.count() == len(events) == 12  # the trial's foot strikes and offs
+    track = page.page.locator("#marks").bounding_box()
+    for k in (0, len(events) - 1):
+        mark = marks.nth(k).bounding_box()
+        at = track["x"] + track["width"] * events[k]["frame"] / (frames - 1)
+        assert abs(mark["x"] + mark["width"] / 2 - at) < 1.5
 
 
 def test_the_keys_play_and_step(pages, opened):
