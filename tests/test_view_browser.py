@@ -241,6 +241,10 @@ def test_the_slider_sets_the_frame_and_the_angle_cursor_follows(pages, opened):
         mark = marks.nth(k).bounding_box()
         at = track["x"] + track["width"] * events[k]["frame"] / (frames - 1)
         assert abs(mark["x"] + mark["width"] / 2 - at) < 1.5
+    colours = {"Left": "rgb(77, 141, 247)", "Right": "rgb(242, 140, 40)"}  # as the segments
+    for k, event in enumerate(events):
+        shown = marks.nth(k).evaluate("e => getComputedStyle(e).backgroundColor")
+        assert shown == colours[event["context"]]
 
 
 def test_the_keys_play_and_step(pages, opened):
