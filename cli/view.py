@@ -47,7 +47,7 @@ def _millimetres(text: str) -> float:
 def run(args: argparse.Namespace) -> int | None:
     from ..core.c3d import read_c3d
     from ..core.paths import check_output_file, write_atomic
-    from ..core.viewer import page, scene_of
+    from ..core.viewer import build_page, scene_of
 
     source = Path(args.file)
     output = check_output_file(args.output or Path(source.name).with_suffix(".html"),
@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int | None:
     scene = scene_of(recording, fitted, angles, title=source.name)
     for warning in scene.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    write_atomic(output, page(scene, _version()))
+    write_atomic(output, build_page(scene, _version()))
     if args.open and not _open(output):
         print(f"error: {output} written, but no web browser was found to open it: open "
               f"{output.as_uri()} in one", file=sys.stderr)

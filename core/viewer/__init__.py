@@ -4,8 +4,8 @@
 :mod:`.page` writes the page around the script and style kept beside them.
 """
 
-from .page import page
+from .page import build_page
 from .plates import SUPPORTED_TYPES, ForcePlate
 from .scene import Scene, scene_of
 
-__all__ = ["ForcePlate", "SUPPORTED_TYPES", "Scene", "page", "scene_of"]
+__all__ = ["ForcePlate", "SUPPORTED_TYPES", "Scene", "build_page", "scene_of"]

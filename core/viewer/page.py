@@ -81,7 +81,7 @@ def _sha256(text: str) -> str:
     return "'sha256-" + base64.b64encode(hashlib.sha256(text.encode()).digest()).decode() + "'"
 
 
-def page(scene: Scene, version: str = "") -> str:
+def build_page(scene: Scene, version: str = "") -> str:
     """The whole HTML page of ``scene``."""
     script, style = _asset("viewer.js"), _asset("viewer.css")
     if "</" in script or "</" in style:

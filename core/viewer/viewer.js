@@ -56,7 +56,8 @@
     yaw: 0, pitch: 5, distance: data.bounds.radius * 2.2,
     target: data.bounds.centre.slice(), fov: 40,
   };
-  const canvas = $("view"), ctx = canvas.getContext("2d");
+  // opaque: every drawing fills the whole canvas, so the compositor need not blend it
+  const canvas = $("view"), ctx = canvas.getContext("2d", { alpha: false });
   const slider = $("frame");
   const stats = { draws: 0, drawMs: 0 };
   let drawn = []; // [x, y, label, group] of the points drawn last
