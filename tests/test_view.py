@@ -192,6 +192,7 @@ def test_hostile_strings_stay_inside_the_data(tmp_path):
     data = scene_data(page)
     labels = data["groups"][0]["labels"]
     assert labels[:2] == list(HOSTILE)  # the strings arrive whole, as text
+    assert data["groups"][0]["descriptions"][0] == HOSTILE[0]
     assert data["curves"][0]["unit"] == "<img src=x onerror=alert(2)>"
     assert data["events"][0]["label"] == "<img src=x onerror=alert(3)>"
     assert data["title"] == source.name

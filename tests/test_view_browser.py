@@ -285,7 +285,7 @@ def test_hostile_strings_show_as_text_and_run_nothing(pages, opened):
     (x, y), = projected(camera, first)
     box = p.locator("#view").bounding_box()
     p.mouse.move(box["x"] + x, box["y"] + y)
-    assert p.inner_text("#tip") == HOSTILE[0] + " — markers"
+    assert p.inner_text("#tip") == HOSTILE[0] + " — markers\n" + HOSTILE[0]  # its description
     assert p.inner_text(".chart .name") == "<b>ang</b> (<img src=x onerror=alert(2)>)"
     assert p.inner_text("#title") == "<img src=x onerror=alert(4)>.c3d"
     assert "<img src=x onerror=alert(3)>" in p.locator("#marks .mark").first.get_attribute(

@@ -10,11 +10,11 @@ turns them so the lab's vertical (POINT:Y_SCREEN) is the page's up.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..skeleton import LABELS, PARENT_INDEX, side
+from ..skeleton import DESCRIPTIONS, LABELS, PARENT_INDEX, side
 from ..skeleton import NODES as TREE_NODES
 from .plates import ForcePlate, force_plates
 
@@ -33,6 +33,7 @@ class PointGroup:
     labels: tuple[str, ...]
     positions: np.ndarray
     segments: tuple[tuple[int, int, int], ...] = ()
+    descriptions: tuple[str, ...] = ()  # POINT:DESCRIPTIONS, shown with the label on hover
 
 
 @dataclass(frozen=True)
@@ -103,13 +104,13 @@ def scene_of(recording, fitted=None, fitted_angles: dict[str, np.ndarray] | None
             markers.append(k)
     groups = [_group(MARKERS, recording, markers), _group(OUTPUTS, recording, outputs)]
     joint_group = _group(JOINTS, recording, joints)
-    groups.append(PointGroup(JOINTS, joint_group.labels, joint_group.positions,
-                             _tree_segments(joint_group.labels)))
+    groups.append(replace(joint_group, segments=_tree_segments(joint_group.labels)))
     if fitted is not None:
         positions = _frames(np.asarray(fitted.positions, dtype=float), frames)
         if fitted.valid is not None:
             positions = np.where(_frames(fitted.valid, frames)[..., None], positions, np.nan)
-        groups.append(PointGroup(FITTED, LABELS, positions, _tree_segments(LABELS)))
+        groups.append(PointGroup(FITTED, LABELS, positions, _tree_segments(LABELS),
+                                 DESCRIPTIONS))
     up = lab_to_world(recording.x_screen, recording.y_screen)[2]
     curves = [Curve(label, unit, "recording", recording.points[:, k])
               for k, (label, kind, unit) in enumerate(zip(recording.labels, recording.types,
@@ -130,7 +131,8 @@ _TREE_LABELS = {label.upper(): k for k, label in enumerate(LABELS)}
 
 def _group(name: str, recording, indices: list[int]) -> PointGroup:
     return PointGroup(name, tuple(recording.labels[k] for k in indices),
-                      recording.points[:, indices])
+                      recording.points[:, indices],
+                      descriptions=tuple(recording.descriptions[k] for k in indices))
 
 
 def _tree_segments(labels: tuple[str, ...]) -> tuple[tuple[int, int, int], ...]:

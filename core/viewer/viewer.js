@@ -40,7 +40,8 @@
 
   const frames = data.frames;
   const groups = data.groups.map((g) => ({
-    name: g.name, labels: g.labels, n: g.labels.length, segments: g.segments,
+    name: g.name, labels: g.labels, descriptions: g.descriptions, n: g.labels.length,
+    segments: g.segments,
     xyz: toWorld(floats(g.positions)), visible: true,
   }));
   const plates = data.plates.map((p) => ({
@@ -156,7 +157,7 @@
         if (!project(xyz[a], xyz[a + 1], xyz[a + 2], p)) continue; // a gap is not drawn
         ctx.moveTo(p[0] + r, p[1]);
         ctx.arc(p[0], p[1], r, 0, 2 * Math.PI);
-        drawn.push([p[0], p[1], g.labels[k], g.name]);
+        drawn.push([p[0], p[1], g.labels[k], g.name, g.descriptions[k] || ""]);
       }
       ctx.fill();
     }
@@ -497,7 +498,7 @@
     }
     const tip = $("tip");
     if (!best) { tip.hidden = true; return; }
-    tip.textContent = best[2] + " — " + best[3];
+    tip.textContent = best[2] + " — " + best[3] + (best[4] ? "\n" + best[4] : "");
     tip.style.left = (best[0] + 8) + "px";
     tip.style.top = (best[1] - 24) + "px";
     tip.hidden = false;
