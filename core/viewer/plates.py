@@ -50,43 +50,48 @@ def force_plates(recording, up: np.ndarray, warnings: list[str]) -> tuple[ForceP
     if count <= 0:
         return ()
     corners = _floats(recording.parameter("FORCE_PLATFORM", "CORNERS"))
-    types = _ints(recording.parameter("FORCE_PLATFORM", "TYPE"))
     if corners.size < 12 * count:
         warnings.append(f"FORCE_PLATFORM:USED is {count} but CORNERS holds "
                         f"{corners.size // 12} plate(s): those are drawn")
         count = corners.size // 12
+    types = _ints(recording.parameter("FORCE_PLATFORM", "TYPE"))
     scale = _METRES.get(recording.point_units, 0.001)
-    origins = _floats(recording.parameter("FORCE_PLATFORM", "ORIGIN"))
-    channels = _ints(recording.parameter("FORCE_PLATFORM", "CHANNEL"))
-    per_frame = _per_frame(recording)
     plates = []
     for k in range(count):
         plate_type = int(types[k]) if k < types.size else 0
         box = corners[12 * k : 12 * k + 12].reshape(4, 3) * scale
-        nan = np.full((recording.frames, 3), np.nan)
-        force, cop = nan, nan.copy()
-        if plate_type not in SUPPORTED_TYPES:
-            warnings.append(f"force plate {k + 1} is of type {plate_type}: outlined, no force "
-                            f"(types {', '.join(map(str, SUPPORTED_TYPES))} are read)")
-        else:
-            wanted = CHANNELS[plate_type]
-            row = channels.size // count  # CHANNEL is (longest plate, plates), padded
-            numbers = channels[row * k : row * k + wanted] if row >= wanted else channels[:0]
-            if numbers.size != wanted or per_frame is None or numbers.min() < 1 or \
-                    numbers.max() > per_frame.shape[1]:
-                warnings.append(f"force plate {k + 1}: FORCE_PLATFORM:CHANNEL does not name "
-                                f"{wanted} analog channels of the file: outlined, no force")
-            else:
-                origin = origins[3 * k : 3 * k + 3] if origins.size >= 3 * k + 3 else \
-                    np.zeros(3)
-                values = _zeroed(recording, per_frame[:, numbers - 1])
-                force, cop = _wrench(recording, plate_type, values, origin * scale, box, k,
-                                     numbers - 1)
-                loaded = ~np.isnan(force[:, 0])
-                if loaded.any() and float(np.mean(force[loaded] @ up)) < 0:
-                    force = -force
+        force, cop = _loads(recording, k, count, plate_type, box, up, warnings)
         plates.append(ForcePlate(k + 1, plate_type, box, force, cop))
     return tuple(plates)
+
+
+def _loads(recording, k: int, count: int, plate_type: int, box: np.ndarray, up: np.ndarray,
+           warnings: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Plate ``k``'s force and centre of pressure per frame; NaN when they cannot be read."""
+    nothing = np.full((recording.frames, 3), np.nan), np.full((recording.frames, 3), np.nan)
+    if plate_type not in SUPPORTED_TYPES:
+        warnings.append(f"force plate {k + 1} is of type {plate_type}: outlined, no force "
+                        f"(types {', '.join(map(str, SUPPORTED_TYPES))} are read)")
+        return nothing
+    wanted = CHANNELS[plate_type]
+    channels = _ints(recording.parameter("FORCE_PLATFORM", "CHANNEL"))
+    row = channels.size // count  # CHANNEL is (longest plate, plates), padded
+    numbers = channels[row * k : row * k + wanted] if row >= wanted else channels[:0]
+    per_frame = _per_frame(recording)
+    if numbers.size != wanted or per_frame is None or numbers.min() < 1 or \
+            numbers.max() > per_frame.shape[1]:
+        warnings.append(f"force plate {k + 1}: FORCE_PLATFORM:CHANNEL does not name "
+                        f"{wanted} analog channels of the file: outlined, no force")
+        return nothing
+    origins = _floats(recording.parameter("FORCE_PLATFORM", "ORIGIN"))
+    origin = origins[3 * k : 3 * k + 3] if origins.size >= 3 * k + 3 else np.zeros(3)
+    scale = _METRES.get(recording.point_units, 0.001)
+    values = _zeroed(recording, per_frame[:, numbers - 1])
+    force, cop = _wrench(recording, plate_type, values, origin * scale, box, k, numbers - 1)
+    loaded = ~np.isnan(force[:, 0])
+    if loaded.any() and float(np.mean(force[loaded] @ up)) < 0:
+        force = -force  # the action on the plate: its reaction is what the subject feels
+    return force, cop
 
 
 def plate_axes(corners: np.ndarray) -> np.ndarray:
