@@ -27,6 +27,17 @@ def add(commands) -> None:
                    help="the C3D recording (with --output-dir: files, directories, globs)")
     p.add_argument("--output", "-o", metavar="FITTED.c3d",
                    help="the fitted C3D file: our 15 joints in the recording's lab frame")
+    add_options(p)
+    p.add_argument("--report", metavar="REPORT.json", help="also write the report as JSON")
+    p.add_argument("--angles", action="store_true",
+                   help="also write the clinical joint angles into the fitted C3D")
+    fit_extras.add_arguments(p)
+    batch.add_arguments(p)
+    p.set_defaults(run=run)
+
+
+def add_options(p) -> None:
+    """The fit's own options, shared by every command that fits (fit, view, export)."""
     p.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml",
                    help="which markers make the joint centres: auto (from the labels), a "
                    f"marker set ({', '.join(MARKER_SETS)}), or a mapping file "
@@ -35,7 +46,6 @@ def add(commands) -> None:
                    help="take the subject's offsets from this standing trial of the subject")
     p.add_argument("--marker-diameter", type=_millimetres, metavar="MM",
                    help="marker diameter in mm (default: the file's PROCESSING value)")
-    p.add_argument("--report", metavar="REPORT.json", help="also write the report as JSON")
     p.add_argument("--refine", action="store_true",
                    help="refine the closed form by least squares (slower, a little closer)")
     p.add_argument("--fill-gaps", type=int, default=0, metavar="N",
@@ -45,11 +55,6 @@ def add(commands) -> None:
                    "(6 is a usual choice for walking)")
     p.add_argument("--clamp", action="store_true",
                    help="limit articulations to the anatomical ranges (reported either way)")
-    p.add_argument("--angles", action="store_true",
-                   help="also write the clinical joint angles into the fitted C3D")
-    fit_extras.add_arguments(p)
-    batch.add_arguments(p)
-    p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int | None:

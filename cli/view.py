@@ -12,6 +12,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from .fit import add_options as add_fit_options
+from .fit import options_from
+
 
 def add(commands) -> None:
     p = commands.add_parser("view", help="write one offline HTML page showing a C3D file")
@@ -21,27 +24,8 @@ def add(commands) -> None:
     p.add_argument("--open", action="store_true", help="open the page in a web browser")
     p.add_argument("--fit", action="store_true",
                    help="fit the model to the recording and show the fit with it")
-    fit = p.add_argument_group("fit options (with --fit; as for the fit command)")
-    fit.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml",
-                     help="which markers make the joint centres (docs/marker-sets.md)")
-    fit.add_argument("--static", metavar="STATIC.c3d",
-                     help="take the subject's offsets from this standing trial")
-    fit.add_argument("--marker-diameter", type=_millimetres, metavar="MM",
-                     help="marker diameter in mm (default: the file's PROCESSING value)")
-    fit.add_argument("--refine", action="store_true", help="refine by least squares")
-    fit.add_argument("--fill-gaps", type=int, default=0, metavar="N",
-                     help="interpolate gaps of at most N frames in the joint centres")
-    fit.add_argument("--lowpass", type=float, default=0.0, metavar="HZ",
-                     help="zero-lag Butterworth low-pass of the joint centres")
-    fit.add_argument("--clamp", action="store_true",
-                     help="limit articulations to the anatomical ranges")
-    p.set_defaults(run=run)
-
-
-def _millimetres(text: str) -> float:
-    from .fit import _millimetres as millimetres
-
-    return millimetres(text)
+    add_fit_options(p.add_argument_group("fit options (with --fit; as for the fit command)"))
+    p.set_defaults(run=run, angles=True)  # the page shows the fit's angles
 
 
 def run(args: argparse.Namespace) -> int | None:
@@ -72,14 +56,10 @@ def run(args: argparse.Namespace) -> int | None:
 def _fit(recording, args: argparse.Namespace):
     """The fit command's core call, and the clinical angles of the fitted articulations."""
     from ..core.angles import clinical_angles
-    from ..core.c3d import read_c3d
     from ..core.fit import fit
 
-    static = read_c3d(args.static) if args.static else None
-    result = fit(recording, markers=args.markers, static=static,
-                 marker_diameter=args.marker_diameter, refine=args.refine,
-                 fill_gaps=args.fill_gaps, lowpass=args.lowpass, clamp=args.clamp)
-    for warning in result.report.get("warnings", ()):
+    result = fit(recording, options_from(args))
+    for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     animation = result.animation
     return animation, clinical_angles(animation.articulations, up=animation.screen[1])
