@@ -12,9 +12,9 @@ from __future__ import annotations
 
 
 def _classes() -> tuple:
-    from . import operators, panel, properties
+    from . import operators, panel, properties, retarget_operator
 
-    return (properties.ArmsAnimationSettings, *operators.CLASSES,
+    return (properties.ArmsAnimationSettings, *operators.CLASSES, *retarget_operator.CLASSES,
             panel.VIEW3D_PT_arms_animation)
 
 
