@@ -313,10 +313,16 @@ def _leg_of(source) -> float:
 
 
 def _write(target, source, bones, frames, rotations, location, root_bone) -> bpy.types.Action:
-    """A new action of one key per frame on the mapped bones (and the root's location)."""
-    action = bpy.data.actions.new(f"{source.name} on {target.name}")
+    """One key per frame on the mapped bones (and the root's location), in a new action, or
+    in the one an earlier retarget made, cleared (the character's own actions are kept)."""
+    data = target.animation_data
+    action = data.action if data is not None else None
+    if action is None or RETARGET_KEY not in action:
+        action = bpy.data.actions.new(f"{source.name} on {target.name}")
+    action.name = f"{source.name} on {target.name}"
     action[RETARGET_KEY] = source.get(RECORDING_KEY, source.name)
     bag = compat.channels(target, action)
+    compat.clear(bag)
     for bone, values in rotations.items():
         target.pose.bones[bone].rotation_mode = "QUATERNION"
         path = f'pose.bones["{bpy.utils.escape_identifier(bone)}"].rotation_quaternion'

@@ -67,6 +67,7 @@ def main() -> None:
 
         export_speed(scene, model, folder)
         import_speed(folder)
+        retarget_speed()
         bpy.ops.wm.read_factory_settings(use_empty=True)
         scene = bpy.context.scene
         model = build.create_model(scene, 1.75)
@@ -129,6 +130,28 @@ def import_speed(folder: str) -> None:
     print(f"import of a 60,000-frame recording of joint centres: {seconds:.2f} s "
           f"(target < 3 s: {verdict(seconds < 3)}); of which reading and fitting (the core, "
           f"as arms-animation fit) {core:.2f} s, Blender {seconds - core:.2f} s")
+
+
+def retarget_speed() -> None:
+    """The PiG walk (315 frames) retargeted onto Blender's Rigify human metarig."""
+    import addon_utils
+
+    pig = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    addon_utils.enable("rigify", default_set=True)
+    assert bpy.ops.arms_animation.import_recording(filepath=str(pig)) == {"FINISHED"}
+    take = bpy.context.view_layer.objects.active
+    bpy.ops.object.armature_human_metarig_add()
+    rig = bpy.context.view_layer.objects.active
+
+    def once() -> None:
+        assert bpy.ops.arms_animation.retarget(source=take.name, target=rig.name,
+                                               bone_map="RIGIFY_METARIG") == {"FINISHED"}
+
+    seconds = best(once, 3)
+    print(f"retarget of {pig.name} (315 frames) onto the Rigify metarig (159 bones): "
+          f"{seconds:.3f} s (target <= 2 s: {verdict(seconds <= 2)})")
+    addon_utils.disable("rigify", default_set=True)
 
 
 def _import(path, show_markers: bool, repeats: int = 3) -> float:

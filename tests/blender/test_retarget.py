@@ -113,7 +113,9 @@ def test_the_walk_onto_the_rigify_metarig_points_every_segment_the_takes_way(rig
         "FINISHED"}
     from arms_animation.addon.retarget import retarget
 
+    actions = len(bpy.data.actions)
     done = retarget(rigify, take, rig, "RIGIFY_METARIG")  # the same bake, to read its turn
+    assert len(bpy.data.actions) == actions  # a second retarget replaces the first one's keys
     assert np.allclose(done.turn[2], (0, 0, 1), atol=1e-9)  # only about the vertical
     worst = worst_angles(rigify, take, rig, done)
     assert max(worst.values()) < TOLERANCE, worst
