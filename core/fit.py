@@ -260,17 +260,26 @@ def _neck_cluster(centres, node_offsets, q_back, neck_at, forward) -> np.ndarray
     return g
 
 
+TWIST_WINDOW = 3  # frames: the Gaussian's sigma over which a limb's twist is averaged
+TWIST_SUPPORT = np.sin(np.radians(4.0)) ** 2  # a neighbourhood bent less is interpolated
+SURE = np.radians(12.0)  # bent this much, a limb's own plane holds against a few mm of noise
+
+
 def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign):
     """A ball joint (hip, shoulder) and its hinge (knee, elbow), every frame at once.
 
     The swing aims the segment from the fitted ``joint`` at the measured
     ``child``; the twist turns the hinge's X axis normal to the plane of joint,
-    child and ``grand``. Where the limb is nearly straight the plane is
-    undefined and the twist is carried from the previous good frame (seeded
-    backward from the first). Of the two normals, the one that bends the hinge
-    forward (``sign``) is taken where the limb is clearly bent, elsewhere the
-    one nearer to the last clearly bent frame's: so a knee straightened a few
-    degrees past zero reads as negative flexion, not as a half-turn of the hip.
+    child and ``grand``. That plane is only as sure as the limb is bent: the
+    frame's own below ``SURE`` of bend gives way to a weighted circular mean
+    over a few neighbouring frames (weight sin^2 of the bend, none below
+    ``STRAIGHT``, see ``steady_twist``), so a nearly straight limb takes its
+    twist from the bent frames around it instead of from a plane its noise
+    tips over. Of the two normals, the one that bends
+    the hinge forward (``sign``) is taken where the limb is clearly bent,
+    elsewhere the one nearer to the last clearly bent frame's: so a knee
+    straightened a few degrees past zero reads as negative flexion, not as a
+    half-turn of the hip.
     """
     rest, rest2 = unit(child_offset), unit(grand_offset)
     inverse = quat.conjugate(parent_turn)
@@ -284,14 +293,48 @@ def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign):
     x = quat.rotate(swing, X)
     twist = np.arctan2(np.sum(np.cross(x, axis) * aim, axis=1), np.sum(x * axis, axis=1))
     with np.errstate(invalid="ignore"):
-        good, bent = bend >= STRAIGHT, bend >= BENT
+        bent = bend >= BENT
     reference = carry(twist, bent)
     flip = np.abs(np.angle(np.exp(1j * (twist - reference)))) > np.pi / 2
-    twist = carry(np.where(flip, twist + np.pi, twist), good)
+    twist = steady_twist(np.where(flip, twist + np.pi, twist), bend)
     q = quat.multiply(quat.from_axis_angle(aim, twist), swing)
     local = quat.rotate(quat.conjugate(q), onward)
     flexion = np.arctan2(local @ np.cross(X, rest2), local @ rest2)
     return q, quat.from_axis_angle(X, flexion)
+
+
+def steady_twist(twist: np.ndarray, bend: np.ndarray) -> np.ndarray:
+    """A frame's own twist where its limb is bent ``SURE`` or more; below, blended into the
+    circular mean over a Gaussian window of ``TWIST_WINDOW`` frames, each frame weighted by
+    how well its bend defines the plane (sin^2, capped at 90 degrees; 0 below ``STRAIGHT``
+    or unmeasured), entirely that mean at ``STRAIGHT``. Frames with no weighted frame near
+    them take it interpolated between the nearest ones (held at the ends), 0 with none."""
+    with np.errstate(invalid="ignore"):
+        weight = np.where(bend >= STRAIGHT, np.sin(np.minimum(bend, np.pi / 2)) ** 2, 0.0)
+    weight = np.where(np.isfinite(twist), weight, 0.0)
+    turns = weight * np.exp(1j * np.where(np.isfinite(twist), twist, 0.0))
+    taps = np.arange(-3 * TWIST_WINDOW, 3 * TWIST_WINDOW + 1)
+    kernel = np.exp(-0.5 * (taps / TWIST_WINDOW) ** 2)
+    kernel /= kernel.sum()
+    support = _window(weight, kernel)
+    known = support > TWIST_SUPPORT
+    if not known.any():
+        return np.zeros_like(twist)
+    mean = np.unwrap(np.angle(_window(turns, kernel)[known]))
+    frames = np.arange(len(twist))
+    steady = np.interp(frames, frames[known], mean)
+    with np.errstate(invalid="ignore"):  # its own plane wins as the limb bends (all from SURE)
+        own = np.clip((bend - STRAIGHT) / (SURE - STRAIGHT), 0.0, 1.0)
+    own = np.where(np.isfinite(twist) & np.isfinite(own), own, 0.0)
+    return np.angle(own * np.exp(1j * np.where(own > 0, twist, 0.0))
+                    + (1 - own) * np.exp(1j * steady))
+
+
+def _window(values: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """``values`` convolved with the odd-length ``kernel``, zero beyond the ends, same length
+    (``np.convolve``'s "same" would return the kernel's length for a shorter recording)."""
+    half = len(kernel) // 2
+    return np.convolve(np.pad(values, half), kernel, "valid")
 
 
 def carry(values: np.ndarray, good: np.ndarray, default: float = 0.0) -> np.ndarray:

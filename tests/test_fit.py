@@ -29,9 +29,11 @@ def subject_motion(frames=400, seed=1, neck_turn=0.3):
     art = quat.normalize(rng.normal(size=(frames, 15, 4)))
     art[:, AT["neck"]] = quat.from_axis_angle(rng.normal(size=(frames, 3)),
                                              rng.uniform(0, neck_turn, frames))
+    # every hinge bent past the fit's SURE (12 degrees), where a limb's own plane sets its twist
+    # exactly; a nearly straight one takes it from its neighbours (tests/test_fit_flips.py)
     for side in ("left", "right"):
-        art[:, AT[f"{side}_knee"]] = quat.from_axis_angle([1, 0, 0], -rng.uniform(0.1, 2, frames))
-        art[:, AT[f"{side}_elbow"]] = quat.from_axis_angle([1, 0, 0], rng.uniform(0.1, 2, frames))
+        art[:, AT[f"{side}_knee"]] = quat.from_axis_angle([1, 0, 0], -rng.uniform(0.25, 2, frames))
+        art[:, AT[f"{side}_elbow"]] = quat.from_axis_angle([1, 0, 0], rng.uniform(0.25, 2, frames))
     offsets = anthropometry.offsets(1.6) + rng.uniform(-0.03, 0.03, (15, 3))
     offsets[AT["back"]] = 0.0
     offsets[AT["neck"], :2] = offsets[AT["head"], :2] = 0.0
