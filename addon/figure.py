@@ -118,35 +118,42 @@ def _foot(ankle: np.ndarray, stature: float):
                np.array([width / 2, 0.78 * length, -0.2 * ANKLE_HEIGHT * stature]), ankle)
 
 
-def _pieces(heads: np.ndarray, stature: float):
+def _pieces(heads: np.ndarray, stature: float, leave_out: frozenset[str] = frozenset()):
     """(bone, vertices, faces, material index, smooth) of every piece of the neutral figure
-    whose joints are at ``heads`` (the armature's rest heads)."""
+    whose joints are at ``heads`` (the armature's rest heads); nothing of a joint in
+    ``leave_out`` (its sphere, the stick to it, its hand, foot or nose)."""
     for name in NODES:
         radius = HEAD if name == "head" else JOINT
-        yield (name, *sphere(heads[INDEX[name]], radius * stature), _colour(name), True)
+        if name not in leave_out:
+            yield (name, *sphere(heads[INDEX[name]], radius * stature), _colour(name), True)
     for name, parent in zip(NODES, PARENTS, strict=True):
-        if parent is not None:
+        if parent is not None and name not in leave_out and parent not in leave_out:
             yield (parent, *stick(heads[INDEX[parent]], heads[INDEX[name]], STICK * stature),
                    _colour(name), True)
     head = heads[INDEX["head"]]
     nose = head + _Y * 0.75 * HEAD * stature
-    yield ("head", *stick(nose, nose + _Y * 0.9 * HEAD * stature, 0.45 * HEAD * stature,
-                          end_radius=0.0), FACE, False)
+    if "head" not in leave_out:
+        yield ("head", *stick(nose, nose + _Y * 0.9 * HEAD * stature, 0.45 * HEAD * stature,
+                              end_radius=0.0), FACE, False)
     for name in ("left_wrist", "right_wrist"):
         elbow = heads[PARENT_INDEX[INDEX[name]]]
-        for piece in _hand(elbow, heads[INDEX[name]], stature):
-            yield (name, *piece, _colour(name), False)
+        if name not in leave_out:
+            for piece in _hand(elbow, heads[INDEX[name]], stature):
+                yield (name, *piece, _colour(name), False)
     for name in ("left_ankle", "right_ankle"):
-        yield (name, *_foot(heads[INDEX[name]], stature), _colour(name), False)
+        if name not in leave_out:
+            yield (name, *_foot(heads[INDEX[name]], stature), _colour(name), False)
 
 
-def build_figure(armature: bpy.types.Object, stature: float) -> bpy.types.Object:
-    """The figure mesh object, parented to and deformed by ``armature``."""
+def build_figure(armature: bpy.types.Object, stature: float,
+                 leave_out: frozenset[str] = frozenset()) -> bpy.types.Object:
+    """The figure mesh object, parented to and deformed by ``armature``; ``leave_out``: the
+    joints a recording never measured, not drawn (rather than drawn in the neutral pose)."""
     verts, faces, groups = [], [], {name: [] for name in NODES}
     colours, smooth = [], []
     count = 0
-    for bone, piece_verts, piece_faces, colour, is_smooth in _pieces(rest_heads(armature),
-                                                                      stature):
+    for bone, piece_verts, piece_faces, colour, is_smooth in _pieces(
+            rest_heads(armature), stature, frozenset(leave_out)):
         verts.append(piece_verts)
         faces += [tuple(count + i for i in face) for face in piece_faces]
         colours += [colour] * len(piece_faces)

@@ -224,6 +224,13 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
     z_up: BoolProperty(name="Y-up Lab to Z-up", default=False,
                        description="Turn a lab whose vertical is +Y (POINT:Y_SCREEN) Z-up: "
                                    "+90 degrees about X on the model's object")
+    follow_camera: BoolProperty(name="Camera Follows", default=False,
+                                description="The scene camera follows the subject's pelvis, "
+                                            "looking the same way, instead of framing the "
+                                            "whole walkway")
+    trim: BoolProperty(name="Trim", default=False,
+                       description="Leave the frames where the whole body is out of view "
+                                   "out of the scene's range")
 
     @classmethod
     def poll(cls, context) -> bool:
@@ -245,7 +252,8 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             lowpass=self.lowpass, clamp=self.clamp,
             static=bpy.path.abspath(self.static) if self.static else None,
             marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None,
-            show_markers=self.show_markers, z_up=self.z_up)
+            show_markers=self.show_markers, z_up=self.z_up, follow_camera=self.follow_camera,
+            trim=self.trim)
         for warning in result.report.get("warnings", ()):
             self.report({"WARNING"}, warning)
         vertical = result.animation.screen[1]

@@ -22,26 +22,23 @@ import bpy
 import numpy as np
 
 from ..core.pipeline import Animation
-from . import compat
+from ..core.skeleton import NODES
+from . import compat, held, placement
 from .armature import (
     MODEL_NAME,
     RECORDING_KEY,
     build_armature,
-    find_models,
     own_collection,
-    stature_of,
 )
 from .export import SCREEN_KEY, sample_positions
 from .figure import build_figure
 from .keying import key_animation, set_scene_timing, write_keys
-from .stage import build_stage
 
 REPORT_KEY = "arms_animation_report"  # custom property on the model: the fit's report, JSON
 TIMING_KEY = "arms_animation_timing"  # custom property on the model: fps, first frame, frames
 MARKER_KEY = "arms_animation_marker"  # custom property on a marker empty: its C3D label
 MARKER_SIZE = 0.012  # metres: an empty's display radius, about a 14 mm marker's
 Z_UP = (math.pi / 2, 0.0, 0.0)  # Euler XYZ: a Y-up lab's +Y onto Blender's +Z
-STAGE_FRAMES = 200  # frames sampled to frame the camera on every model
 _CONSTANT = bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items["CONSTANT"].value
 
 
@@ -49,12 +46,15 @@ def import_recording(scene: bpy.types.Scene, path: str | Path, *, markers: str =
                      refine: bool = False, fill_gaps: int = 0, lowpass: float = 0.0,
                      clamp: bool = False, static: str | Path | None = None,
                      marker_diameter: float | None = None, show_markers: bool = False,
-                     z_up: bool = False):
+                     z_up: bool = False, follow_camera: bool = False, trim: bool = False):
     """Read, fit (``core.fit.fit``, the function behind ``arms-animation fit``, with its
     defaults) and key ``path`` as a new model; returns ``(model, FitResult)``.
 
     The core reads and fits everything before Blender data is touched, so a
-    file it refuses changes nothing.
+    file it refuses changes nothing. The take then stands clear of the user's
+    objects, the views turned to its heading (``placement``); ``follow_camera``:
+    the stage camera follows its pelvis. Held poses are marked on the timeline;
+    ``trim``: the scene's range leaves out the frames where nothing was measured.
     """
     from ..core.c3d import read_c3d
     from ..core.fit import fit
@@ -70,6 +70,11 @@ def import_recording(scene: bpy.types.Scene, path: str | Path, *, markers: str =
     if show_markers:
         add_markers(model, recording.labels, recording.types, recording.points,
                     recording.first_frame)
+    held.mark_held(scene, model, result.animation)
+    if trim:
+        held.trim(scene, result.animation)
+    model[placement.FOLLOW_KEY] = bool(follow_camera)
+    placement.place_take(scene, model)
     frame_models(scene)
     return model, result
 
@@ -83,7 +88,8 @@ def add_recording_model(scene: bpy.types.Scene, animation: Animation, report: di
     model[REPORT_KEY] = json.dumps(report, default=_plain)
     model[TIMING_KEY] = [float(animation.fps), int(animation.first_frame), animation.frames]
     model[SCREEN_KEY] = list(animation.screen)
-    build_figure(model, animation.stature)
+    never = () if animation.valid is None else np.array(NODES)[~animation.valid.any(axis=0)]
+    build_figure(model, animation.stature, frozenset(never))
     key_animation(scene, model, animation)
     view_layer = bpy.context.view_layer
     if view_layer is not None and view_layer.objects.get(model.name) is not None:
@@ -177,13 +183,5 @@ def _last_key(model: bpy.types.Object) -> int:
 
 
 def frame_models(scene: bpy.types.Scene) -> None:
-    """Camera, light and ground around every model in the scene, over the scene's frames."""
-    models = find_models(scene)
-    if not models:
-        return
-    bpy.context.view_layer.update()  # matrix_world after a move or a turn
-    frames = np.unique(np.linspace(scene.frame_start, scene.frame_end, STAGE_FRAMES).round())
-    world = np.concatenate([sample_positions(scene, model, frames) for model in models], axis=1)
-    stature = max(stature_of(model) for model in models)
-    build_stage(scene, world, stature)
-
+    """Camera, light and ground around every model in the scene (``placement.frame_models``)."""
+    placement.frame_models(scene)

@@ -7,6 +7,9 @@ becomes the scene camera and always looks from the +X side of the figure's
 left edge (``VIEWS``), so nothing of the user's, all of it on the -X side, can
 stand between the camera and the figure. Nothing of the user's is deleted or
 changed except ``scene.camera``; a scene without a world gets a dark one.
+An imported take is placed by ``placement`` instead: views turned to the
+subject's heading, the ground at the lab's floor, the camera following the
+subject's pelvis on request.
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ BACKGROUND = (0.01, 0.012, 0.02)
 GROUND_COLOUR = (0.35, 0.36, 0.38, 1.0)
 BOX_KEY = "arms_animation_box"  # on the camera: the box it frames, low then high
 VIEW_KEY = "arms_animation_view"  # on the camera: the name of its view
+HEADING_KEY = "arms_animation_heading"  # on the camera: radians about Z from +Y to the front
+FOLLOW_NAME = "Arms Animation Follow"  # the camera's constraint that follows a take's pelvis
 # How far a limb can reach from the root sideways, as a fraction of stature (half the
 # shoulder width, arm, forearm and hand: 0.13 + 0.186 + 0.146 + 0.108), with a margin.
 REACH = 0.65
@@ -70,33 +75,65 @@ def world_positions(model: bpy.types.Object, positions: np.ndarray) -> np.ndarra
 
 
 def build_stage(scene: bpy.types.Scene, positions: np.ndarray, stature: float,
-                view: str | None = None) -> None:
+                view: str | None = None, *, floor: float | None = None, heading: float = 0.0,
+                follow: tuple[bpy.types.Object, np.ndarray] | None = None) -> None:
     """Frame the camera on every frame of ``positions`` (F, 15, 3) world metres; light, ground.
 
     ``view`` is a name of ``VIEWS``; None keeps the camera's view (three-quarter at first).
+    ``heading`` turns the views about Z (radians from +Y to the figure's front: a take's
+    walking direction). ``floor``: the ground's height (a lab's z = 0), else under the lowest
+    ankle. ``follow`` (model, its root's world path (F, 3)): the camera follows the root
+    over the ground, looking the same way, framing the figure about it instead of the walkway.
     """
-    low = positions.reshape(-1, 3).min(axis=0) - HAND * stature  # hands, feet, head
-    high = positions.reshape(-1, 3).max(axis=0) + HAND * stature
-    low[2] = min(low[2], float(positions[..., 2].min()) - ANKLE_HEIGHT * stature)  # the feet
+    low, high = _box(positions, stature)
     camera = _stage_object(scene, "camera", lambda: bpy.data.cameras.new("Arms Animation Camera"))
     scene.camera = camera
+    _follow(camera, None if follow is None else follow[0])
+    if follow is not None:  # the figure's box about its root's path over the ground
+        path = np.asarray(follow[1], dtype=float) * (1.0, 1.0, 0.0)
+        low, high = _box(positions - path[:, None], stature)
     camera[BOX_KEY] = [*low.tolist(), *high.tolist()]
     camera[VIEW_KEY] = check_view(view or camera.get(VIEW_KEY, DEFAULT_VIEW))
-    frame_camera(scene, camera, low, high, camera[VIEW_KEY])
+    camera[HEADING_KEY] = float(heading)
+    frame_camera(scene, camera, low, high, camera[VIEW_KEY], heading=float(heading))
+    low, high = _box(positions, stature)
     sun = _stage_object(scene, "light", lambda: bpy.data.lights.new("Arms Animation Light", "SUN"))
     sun.data.energy = 3.0
     sun.rotation_euler = (math.radians(40), math.radians(10), math.radians(30))
     ground = _stage_object(scene, "ground", lambda: _plane_mesh("Arms Animation Ground"))
     size = 2.5 * float(np.max(high - low))
     centre = (low + high) / 2
-    # the floor under the lowest ankle, at Winter's ankle height below it
-    floor = float(positions[..., 2].min()) - ANKLE_HEIGHT * stature
+    if floor is None:  # the floor under the lowest ankle, at Winter's ankle height below it
+        floor = float(positions[..., 2].min()) - ANKLE_HEIGHT * stature
     ground.location = (centre[0], centre[1], floor)
     ground.scale = (size, size, 1.0)
     if not ground.data.materials:
         ground.data.materials.append(material("Arms Animation Ground", GROUND_COLOUR))
     if scene.world is None:
         _world(scene)
+
+
+def _box(positions: np.ndarray, stature: float) -> tuple[np.ndarray, np.ndarray]:
+    """The box around ``positions`` with the hands, feet and head's reach."""
+    low = positions.reshape(-1, 3).min(axis=0) - HAND * stature
+    high = positions.reshape(-1, 3).max(axis=0) + HAND * stature
+    low[2] = min(low[2], float(positions[..., 2].min()) - ANKLE_HEIGHT * stature)  # the feet
+    return low, high
+
+
+def _follow(camera: bpy.types.Object, model: bpy.types.Object | None) -> None:
+    """A Copy Location constraint (offset, over the ground) on ``model``'s root bone, or none."""
+    old = camera.constraints.get(FOLLOW_NAME)
+    if old is not None:
+        camera.constraints.remove(old)
+    if model is None:
+        return
+    follow = camera.constraints.new("COPY_LOCATION")
+    follow.name = FOLLOW_NAME
+    follow.target = model
+    follow.subtarget = model.pose.bones[0].name
+    follow.use_z = False  # the camera's height stays: the pelvis's bob is not the camera's
+    follow.use_offset = True
 
 
 def check_view(view: str) -> str:
@@ -115,13 +152,17 @@ def reframe(scene: bpy.types.Scene, view: str | None = None) -> None:
             if view is not None:
                 obj[VIEW_KEY] = check_view(view)
             box = np.array(obj[BOX_KEY], dtype=float)
-            frame_camera(scene, obj, box[:3], box[3:], obj.get(VIEW_KEY, DEFAULT_VIEW))
+            frame_camera(scene, obj, box[:3], box[3:], obj.get(VIEW_KEY, DEFAULT_VIEW),
+                         heading=float(obj.get(HEADING_KEY, 0.0)))
 
 
-def _rotation(view: str) -> np.ndarray:
-    """Camera axes (columns: right, up, backward) looking along -``VIEWS[view]``."""
-    back = np.array(VIEWS[view]) / np.linalg.norm(VIEWS[view])
-    up_hint = np.array([0.0, 1.0, 0.0]) if view == "top" else np.array([0.0, 0.0, 1.0])
+def _rotation(view: str, heading: float = 0.0) -> np.ndarray:
+    """Camera axes (columns: right, up, backward) looking along -``VIEWS[view]``, the views
+    turned by ``heading`` about Z (the figure's front from +Y)."""
+    c, s = math.cos(heading), math.sin(heading)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    back = turn @ np.array(VIEWS[view]) / np.linalg.norm(VIEWS[view])
+    up_hint = turn[:, 1] if view == "top" else np.array([0.0, 0.0, 1.0])
     right = np.cross(up_hint, back)
     right /= np.linalg.norm(right)
     return np.column_stack((right, np.cross(back, right), back))
@@ -129,8 +170,9 @@ def _rotation(view: str) -> np.ndarray:
 
 def frame_camera(scene: bpy.types.Scene, camera: bpy.types.Object,
                  low: np.ndarray, high: np.ndarray, view: str = DEFAULT_VIEW,
-                 margin: float = 1.08) -> None:
-    """Aim ``camera`` from ``view`` so the box ``low``..``high`` fits the scene's frame."""
+                 margin: float = 1.08, heading: float = 0.0) -> None:
+    """Aim ``camera`` from ``view`` (turned by ``heading``) so the box ``low``..``high`` fits
+    the scene's frame."""
     render = scene.render
     width = render.resolution_x * render.pixel_aspect_x
     height = render.resolution_y * render.pixel_aspect_y
@@ -138,7 +180,7 @@ def frame_camera(scene: bpy.types.Scene, camera: bpy.types.Object,
     wide = math.tan(camera.data.angle / 2)
     narrow = wide * min(width, height) / max(width, height)
     tan_x, tan_y = (wide, narrow) if width >= height else (narrow, wide)
-    axes = _rotation(view)
+    axes = _rotation(view, heading)
     centre = (low + high) / 2
     corners = np.array([[x, y, z] for x in (low[0], high[0]) for y in (low[1], high[1])
                         for z in (low[2], high[2])]) - centre
