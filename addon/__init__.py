@@ -12,16 +12,16 @@ from __future__ import annotations
 
 
 def _classes() -> tuple:
-    from . import operators, panel, properties, retarget_operator
+    from . import interchange_operators, operators, panel, properties, retarget_operator
 
     return (properties.ArmsAnimationSettings, *operators.CLASSES, *retarget_operator.CLASSES,
-            panel.VIEW3D_PT_arms_animation)
+            *interchange_operators.CLASSES, panel.VIEW3D_PT_arms_animation)
 
 
 def register() -> None:
     import bpy
 
-    from . import compat, operators, properties
+    from . import compat, interchange_operators, operators, properties
 
     compat.check_blender(bpy.app.version)
     for cls in _classes():
@@ -29,15 +29,17 @@ def register() -> None:
     bpy.types.Scene.arms_animation = bpy.props.PointerProperty(
         type=properties.ArmsAnimationSettings)
     bpy.types.TOPBAR_MT_file_export.append(operators.menu_export)
+    bpy.types.TOPBAR_MT_file_export.append(interchange_operators.menu_export)
     bpy.types.TOPBAR_MT_file_import.append(operators.menu_import)
 
 
 def unregister() -> None:
     import bpy
 
-    from . import operators
+    from . import interchange_operators, operators
 
     bpy.types.TOPBAR_MT_file_import.remove(operators.menu_import)
+    bpy.types.TOPBAR_MT_file_export.remove(interchange_operators.menu_export)
     bpy.types.TOPBAR_MT_file_export.remove(operators.menu_export)
     if hasattr(bpy.types.Scene, "arms_animation"):
         del bpy.types.Scene.arms_animation
