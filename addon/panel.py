@@ -68,6 +68,9 @@ def draw_recording(layout, context, model) -> None:
     row.enabled = (any(RECORDING_KEY in m for m in models)
                    and any(RECORDING_KEY not in m for m in models))
     row.operator("arms_animation.side_by_side", icon="MOD_ARRAY")
+    row = box.row()  # onto the character: the active armature that is not a take
+    row.enabled = any(RECORDING_KEY in m for m in models)
+    row.operator("arms_animation.retarget", icon="ARMATURE_DATA")
     report = report_of(model) if model is not None else None
     if report is None:
         return

@@ -214,7 +214,8 @@ def test_the_panel_shows_the_error_of_each_joint(scene):
                          "HEAD": {"rmse_mm": None, "max_mm": None}}}
     add_recording_model(scene, walking(), report, "walking", "/lab/walking.c3d")
     log = drawn(VIEW3D_PT_arms_animation)
-    assert {"arms_animation.import_recording", "arms_animation.side_by_side"} <= set(log)
+    assert {"arms_animation.import_recording", "arms_animation.side_by_side",
+            "arms_animation.retarget"} <= set(log)
     assert "Fit of walking.c3d" in log
     assert "RMSE: 4.9 mm (limb joints)" in log and "Frames fitted: 120 of 125" in log
     assert "LKJC: 3.2 mm RMSE, 9.5 max" in log and "HEAD: not fitted" in log
