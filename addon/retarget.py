@@ -7,7 +7,9 @@ rotation of a node, expressed in the character's rest frame, times the
 fixed arc that lays the character's rest segment on ours. So rest poses may
 differ (a T-pose, an A-pose, our arms-down neutral) and segment directions
 still match in every frame. Bones the map leaves out ride with the nearest
-mapped bone above them (they keep their rest pose relative to it).
+mapped bone above them (they keep their rest pose relative to it). On a
+generated Rigify rig the FK controls are keyed and the limbs switched to FK
+(``IK_FK`` = 1), so its deforming bones follow them.
 
 The character faces its own forward at the start and walks along it (or,
 ``follow_take``, the way the take walks in the world); the root travels the
@@ -323,6 +325,10 @@ def _write(target, source, bones, frames, rotations, location, root_bone) -> bpy
     action[RETARGET_KEY] = source.get(RECORDING_KEY, source.name)
     bag = compat.channels(target, action)
     compat.clear(bag)
+    if any("_fk" in bone for bone in bones.values()):  # a Rigify rig's FK controls: limbs to FK
+        for pbone in target.pose.bones:
+            if "IK_FK" in pbone.keys():
+                pbone["IK_FK"] = 1.0
     for bone, values in rotations.items():
         target.pose.bones[bone].rotation_mode = "QUATERNION"
         path = f'pose.bones["{bpy.utils.escape_identifier(bone)}"].rotation_quaternion'

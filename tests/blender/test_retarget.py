@@ -122,6 +122,28 @@ def test_the_walk_onto_the_rigify_metarig_points_every_segment_the_takes_way(rig
     assert len(done.frames) == 315 and rig.animation_data.action is done.action
 
 
+def test_the_walk_onto_a_generated_rigify_rig_moves_its_deforming_bones_the_takes_way(rigify):
+    """Rigify's basic human metarig, generated: the FK controls keyed, the limbs set to FK,
+    its ORG- bones (which the DEF- bones follow) point the take's way."""
+    import dataclasses
+
+    take = import_take(rigify)
+    bpy.ops.object.armature_basic_human_metarig_add()
+    meta = bpy.context.view_layer.objects.active
+    meta.select_set(True)
+    bpy.ops.pose.rigify_generate()
+    rig = bpy.data.objects["rig"]
+    from arms_animation.addon.retarget import retarget
+
+    done = retarget(rigify, take, rig)  # AUTO: the generated rig's FK controls
+    assert done.bone_map == "Rigify rig (FK controls)"
+    assert rig.pose.bones["thigh_parent.L"]["IK_FK"] == 1.0
+    org = {node: "ORG-" + bone.replace("_fk", "") for node, bone in done.bones.items()
+           if node in SEGMENTS or node.endswith(("ankle", "wrist"))}
+    worst = worst_angles(rigify, take, rig, dataclasses.replace(done, bones=org))
+    assert max(worst.values()) < TOLERANCE, worst
+
+
 def test_the_walk_onto_a_mixamo_rig_points_every_segment_the_takes_way(scene):
     take = import_take(scene)
     rig = mixamo_rig(scene)
