@@ -38,13 +38,13 @@ def mark_held(scene: bpy.types.Scene, model: bpy.types.Object, animation: Animat
     """Timeline markers where what is held changes (stretches of ``SHORTEST`` frames or more);
     returns how many were made."""
     held, out = held_masks(animation)
-    names = [_words(row, gone) for row, gone in zip(held, out, strict=True)]
-    starts = [k for k in range(len(names)) if k == 0 or names[k] != names[k - 1]]
-    ends = [*starts[1:], len(names)]
+    change = np.any(held[1:] != held[:-1], axis=1) | (out[1:] != out[:-1])
+    starts = [0, *(np.flatnonzero(change) + 1).tolist()]  # runs of one state, in numpy
+    ends = [*starts[1:], len(out)]
     take = model.name.split(": ", 1)[-1]
     made, previous = 0, ""
     for start, end in zip(starts, ends, strict=True):
-        words = names[start]
+        words = _words(held[start], bool(out[start]))
         if words == previous or (end - start < SHORTEST and start) or made >= MAX_MARKERS:
             continue
         scene.timeline_markers.new(f"{MARKER_PREFIX}: {take}: {words or 'measured'}",
