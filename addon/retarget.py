@@ -28,7 +28,7 @@ import bpy
 import numpy as np
 
 from ..core import quaternion as quat
-from ..core.bone_maps import BUILT_IN, BoneMap, best_map, bone_map, resolve
+from ..core.bone_maps import BUILT_IN, BoneMap, best_map, bone_map, closest_map, resolve
 from ..core.errors import ArmsAnimationError
 from ..core.model import evaluate
 from ..core.skeleton import INDEX, MAIN_CHILD, NODES, PARENT_INDEX
@@ -85,12 +85,15 @@ def _check(source, target, name: str) -> tuple[BoneMap, dict[str, str]]:
     names = [bone.name for bone in target.data.bones]
     if name.strip().upper() == "AUTO":
         found = best_map(names)
-        if found is None:
-            raise ArmsAnimationError(
-                f"armature {target.name!r} has no recognisable bones (none of the "
-                f"{', '.join(BUILT_IN)} maps finds all its bones): give a bone map file",
-                option="bone_map")
-        chosen = found[1]
+        if found is not None:
+            chosen = found[1]
+        else:  # most of one map's bones: say which it lacks; else nothing to go by
+            _, chosen, count = closest_map(names)
+            if count * 2 < len(chosen.bones):
+                raise ArmsAnimationError(
+                    f"armature {target.name!r} has no recognisable bones (none of the "
+                    f"{', '.join(BUILT_IN)} maps finds its bones): give a bone map file",
+                    option="bone_map")
     else:
         chosen = bone_map(name)
     bones = resolve(chosen, names)

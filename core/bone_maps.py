@@ -160,6 +160,14 @@ def resolve(bone_map_: BoneMap, bone_names) -> dict[str, str]:
     return found
 
 
+def closest_map(bone_names) -> tuple[str, BoneMap, int]:
+    """The built-in map that finds the most of its bones in the rig, and how many."""
+    names = list(bone_names)
+    found = [(len(resolve(m, names)), key, m) for key, m in BUILT_IN.items()]
+    count, key, closest = max(found, key=lambda row: row[0])
+    return key, closest, count
+
+
 def best_map(bone_names) -> tuple[str, BoneMap] | None:
     """The built-in map (name, map) that finds every bone it names in the rig, most first;
     None when none does."""

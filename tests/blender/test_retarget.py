@@ -220,8 +220,9 @@ def test_a_bone_map_naming_bones_the_rig_lacks_is_refused_naming_them(scene):
     bpy.ops.object.mode_set(mode="EDIT")
     rig.data.edit_bones.remove(rig.data.edit_bones["mixamorig:LeftForeArm"])
     bpy.ops.object.mode_set(mode="OBJECT")
-    message = _refused(scene, source=take.name, target=rig.name, bone_map="MIXAMO")
-    assert "mixamorig:LeftForeArm" in message and "lacks" in message
+    for bone_map in ("MIXAMO", "AUTO"):  # AUTO: the map that finds most of its bones
+        message = _refused(scene, source=take.name, target=rig.name, bone_map=bone_map)
+        assert "mixamorig:LeftForeArm" in message and "lacks" in message
 
 
 def test_a_take_of_one_frame_is_refused(scene):
