@@ -110,15 +110,17 @@ def _hand(elbow: np.ndarray, wrist: np.ndarray, stature: float):
     return palm, stick(base, tip, 0.007 * stature)
 
 
-def _foot(ankle: np.ndarray, stature: float):
-    """A box from the heel to the toes, from the floor up to the ankle joint."""
+def _foot(ankle: np.ndarray, stature: float, height: float | None = None):
+    """A box from the heel to the toes, from the floor (``height`` below the ankle joint,
+    else Winter's ankle height) up to the ankle joint."""
     length, width = FOOT * stature, 0.055 * stature
-    floor = ankle[2] - ANKLE_HEIGHT * stature
-    return box(np.array([-width / 2, -0.22 * length, floor - ankle[2]]),
-               np.array([width / 2, 0.78 * length, -0.2 * ANKLE_HEIGHT * stature]), ankle)
+    height = ANKLE_HEIGHT * stature if height is None else height
+    return box(np.array([-width / 2, -0.22 * length, -height]),
+               np.array([width / 2, 0.78 * length, -0.2 * height]), ankle)
 
 
-def _pieces(heads: np.ndarray, stature: float, leave_out: frozenset[str] = frozenset()):
+def _pieces(heads: np.ndarray, stature: float, leave_out: frozenset[str] = frozenset(),
+            foot_height: float | None = None):
     """(bone, vertices, faces, material index, smooth) of every piece of the neutral figure
     whose joints are at ``heads`` (the armature's rest heads); nothing of a joint in
     ``leave_out`` (its sphere, the stick to it, its hand, foot or nose)."""
@@ -142,18 +144,21 @@ def _pieces(heads: np.ndarray, stature: float, leave_out: frozenset[str] = froze
                 yield (name, *piece, _colour(name), False)
     for name in ("left_ankle", "right_ankle"):
         if name not in leave_out:
-            yield (name, *_foot(heads[INDEX[name]], stature), _colour(name), False)
+            yield (name, *_foot(heads[INDEX[name]], stature, foot_height), _colour(name),
+                   False)
 
 
 def build_figure(armature: bpy.types.Object, stature: float,
-                 leave_out: frozenset[str] = frozenset()) -> bpy.types.Object:
+                 leave_out: frozenset[str] = frozenset(),
+                 foot_height: float | None = None) -> bpy.types.Object:
     """The figure mesh object, parented to and deformed by ``armature``; ``leave_out``: the
-    joints a recording never measured, not drawn (rather than drawn in the neutral pose)."""
+    joints a recording never measured, not drawn (rather than drawn in the neutral pose);
+    ``foot_height``: the ankle's height above the floor the feet reach down to."""
     verts, faces, groups = [], [], {name: [] for name in NODES}
     colours, smooth = [], []
     count = 0
     for bone, piece_verts, piece_faces, colour, is_smooth in _pieces(
-            rest_heads(armature), stature, frozenset(leave_out)):
+            rest_heads(armature), stature, frozenset(leave_out), foot_height):
         verts.append(piece_verts)
         faces += [tuple(count + i for i in face) for face in piece_faces]
         colours += [colour] * len(piece_faces)

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..core.pipeline import Animation
 from ..core.skeleton import NODES
-from . import compat, held, placement
+from . import compat, feet, held, placement
 from .armature import (
     MODEL_NAME,
     RECORDING_KEY,
@@ -89,8 +89,8 @@ def add_recording_model(scene: bpy.types.Scene, animation: Animation, report: di
     model[TIMING_KEY] = [float(animation.fps), int(animation.first_frame), animation.frames]
     model[SCREEN_KEY] = list(animation.screen)
     never = () if animation.valid is None else np.array(NODES)[~animation.valid.any(axis=0)]
-    build_figure(model, animation.stature, frozenset(never))
-    key_animation(scene, model, animation)
+    build_figure(model, animation.stature, frozenset(never), feet.foot_height(animation))
+    key_animation(scene, model, feet.level_feet(animation))
     view_layer = bpy.context.view_layer
     if view_layer is not None and view_layer.objects.get(model.name) is not None:
         view_layer.objects.active = model

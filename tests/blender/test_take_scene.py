@@ -135,3 +135,23 @@ def test_a_camera_that_follows_the_pelvis_looking_the_same_way(startup, tmp_path
     assert end[2] == pytest.approx(start[2])
     assert coverage(scene, figure, tmp_path, scene.frame_end) > 0.02
     assert math.isclose(scene.camera.location.z, start[2], abs_tol=1e-6)
+
+
+def test_no_vertex_of_the_figure_sinks_below_the_labs_floor(startup):
+    """The feet level, reaching down to the floor from the subject's own lowest ankle: in no
+    frame of the walk is a vertex more than 5 mm below z = 0 (the ankle moves no joint)."""
+    scene = startup
+    take, figure = import_take()
+    floor = np.array(take.matrix_world)[2, 3]
+    lowest = np.inf
+    for frame in range(scene.frame_start, scene.frame_end + 1):
+        scene.frame_set(frame)
+        evaluated = figure.evaluated_get(bpy.context.evaluated_depsgraph_get())
+        mesh = evaluated.to_mesh()
+        co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+        mesh.vertices.foreach_get("co", co)
+        world = np.array(evaluated.matrix_world)
+        lowest = min(lowest, float((co.reshape(-1, 3) @ world[:3, :3].T)[:, 2].min()
+                                   + world[2, 3] - floor))
+        evaluated.to_mesh_clear()
+    assert -0.005 < lowest < 0.02  # on the floor, not under it, not floating
