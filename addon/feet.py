@@ -36,14 +36,15 @@ def level_feet(animation: Animation) -> Animation:
     if not unturned(animation) or animation.root is None:
         return animation
     articulations = animation.articulations.copy()
-    _, turns = evaluate(np.nan_to_num(articulations), animation.offsets)
+    with np.errstate(invalid="ignore"):  # NaN where the fit left a joint above out
+        _, turns = evaluate(articulations, animation.offsets)
     for ankle in ANKLES:
         shank = turns[:, PARENT_INDEX[INDEX[ankle]]]
         forward = quat.rotate(shank, (0.0, 1.0, 0.0))
         yaw = np.arctan2(-forward[:, 0], forward[:, 1])
         level = quat.from_axis_angle((0.0, 0.0, 1.0), yaw)
         local = quat.multiply(quat.conjugate(shank), level)
-        keep = np.isfinite(articulations[:, INDEX[ankle]]).all(axis=-1)
+        keep = np.isfinite(local).all(axis=-1)  # elsewhere the foot goes with the held shank
         articulations[keep, INDEX[ankle]] = local[keep]
     return dataclasses.replace(animation, articulations=articulations)
 

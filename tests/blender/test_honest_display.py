@@ -76,3 +76,21 @@ def test_a_joint_left_out_for_a_while_is_marked_held_there(scene):
     assert mark_held(scene, model, animation) == 2
     names = {m.frame: m.name for m in scene.timeline_markers}
     assert names == {40: "Arms Animation: gap: held LEJC LWJC", 50: "Arms Animation: gap: measured"}
+
+
+def test_every_pose_keyed_where_joints_were_left_out_is_a_rotation(scene):
+    """Gait.c3d leaves every joint out for hundreds of frames: the keys there hold poses,
+    each a unit quaternion (a zero one would make the bone vanish)."""
+    from arms_animation.addon import compat
+
+    take, _ = import_take(GAIT)
+    channels = {}
+    for curve in compat.fcurves(take):
+        if curve.data_path.endswith("rotation_quaternion"):
+            co = np.empty(2 * len(curve.keyframe_points), dtype=np.float32)
+            curve.keyframe_points.foreach_get("co", co)
+            channels.setdefault(curve.data_path, [None] * 4)[curve.array_index] = co[1::2]
+    assert len(channels) == len(NODES)
+    for path, values in channels.items():
+        norm = np.linalg.norm(np.array(values), axis=0)
+        assert np.allclose(norm, 1.0, atol=1e-5), path
