@@ -16,8 +16,9 @@ VIEWS = {
 DEFAULT_VIEW = "three-quarter"
 
 
-def view_id(word: str) -> str:
-    """A view's Blender enum identifier: upper case, like every enum of the add-on."""
+def enum_id(word: str) -> str:
+    """A word's Blender enum identifier, the add-on's one convention: upper case, ``_`` for
+    ``-`` (``three-quarter`` -> ``THREE_QUARTER``, ``plug-in-gait`` -> ``PLUG_IN_GAIT``)."""
     return word.upper().replace("-", "_")
 
 

@@ -7,7 +7,7 @@ Three figures each for the closed form and the refined fit of
 - the error: RMSE over the limb joints, the largest per-joint RMSE, the
   largest single-frame distance of any joint;
 - the Python API's cost: ``fit(recording)`` against ``fit(recording,
-  refine=True)``, the file already read, CPU seconds, best of five; and the
+  FitOptions(refine=True))``, the file already read, CPU seconds, best of five; and the
   fit step alone (``fit_centres`` on joint centres already found);
 - the command line's: ``arms-animation fit TRIAL -o OUT`` with and without
   ``--refine``, a fresh process each (start-up, imports, reading and writing
@@ -34,7 +34,8 @@ from timing import best  # noqa: E402
 
 from arms_animation.core.c3d import read_c3d  # noqa: E402
 from arms_animation.core.fit import LIMB_JOINTS, fit, fit_centres  # noqa: E402
-from arms_animation.core.joint_centres import joint_centres  # noqa: E402
+from arms_animation.core.fit_options import FitOptions  # noqa: E402
+from arms_animation.core.marker_sets import joint_centres  # noqa: E402
 from arms_animation.core.skeleton import INDEX  # noqa: E402
 
 TRIAL = Path(__file__).resolve().parents[1] / "tests" / "data" / \
@@ -75,8 +76,8 @@ def main() -> None:
     costs = {}
     for name, refine in (("closed form", False), ("refined", True)):
         with np.errstate(invalid="ignore"):
-            result = fit(recording, refine=refine)
-        api = best(lambda refine=refine: fit(recording, refine=refine), REPEATS,
+            result = fit(recording, FitOptions(refine=refine))
+        api = best(lambda refine=refine: fit(recording, FitOptions(refine=refine)), REPEATS,
                    clock=time.process_time)
         cli = command_line(*(["--refine"] if refine else []))
         costs[name] = api, cli
@@ -85,7 +86,8 @@ def main() -> None:
     (api0, cli0), (api1, cli1) = costs["closed form"], costs["refined"]
     centres = joint_centres(recording)
     with np.errstate(invalid="ignore"):
-        step0, step1 = (best(lambda r=r: fit_centres(centres, recording.rate, refine=r),
+        step0, step1 = (best(lambda r=r: fit_centres(centres, recording.rate,
+                                                     options=FitOptions(refine=r)),
                              REPEATS, clock=time.process_time) for r in (False, True))
     print(f"--refine costs {api1 / api0:.1f}x in fit() (joint centres included), "
           f"{step1 / step0:.1f}x in the fit step alone ({step0:.3f} s against {step1:.3f} s), "
