@@ -178,7 +178,7 @@ class _Resolver:
 
     def absent(self, name: str) -> str:
         where = ", ".join(s[0] for s in self.sources) or "no source given"
-        return f"{name} is in none of: {where}"
+        return f"{name} not given (looked in: {where})"
 
     def fallback(self, name: str, unit: str, value: float | None, how: str) -> Measured:
         shown = "unknown" if value is None else (

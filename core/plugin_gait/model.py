@@ -253,8 +253,17 @@ def pig_segments(markers: Mapping[str, np.ndarray], measurements: Measurements,
     """Every Plug-in Gait segment the markers (label -> (frames, 3) metres) allow."""
     b = _Build(markers, measurements, options)
     progression, pelvis, thorax, head_u, head = b.body()
-    sides = {side: SideSegments(**b.leg(side, letter), **b.arm(side, letter, thorax))
-             for side, letter in SIDES}
+    sides = {}
+    for side, letter in SIDES:
+        parts = {**b.leg(side, letter), **b.arm(side, letter, thorax)}
+        for chain in (("hip", "femur", "tibia", "foot"), ("humerus", "radius", "hand")):
+            why = None
+            for name in chain:  # a segment not made for want of its parent says the parent's why
+                key = f"{side} {name}"
+                if name in parts or (name == "hip" and "femur" in parts):
+                    continue
+                why = b.missing.setdefault(key, why) if why else b.missing.get(key)
+        sides[side] = SideSegments(**parts)
     return Segments(progression, pelvis, thorax, head_u, head, sides["left"], sides["right"],
                     dict(b.missing))
 
@@ -289,4 +298,15 @@ def pig_angles(markers: Mapping[str, np.ndarray], measurements: Measurements,
             left_out[label] = _why(segments, "tibia" if s.tibia is None else "foot", side)
         else:
             angles[label] = abs_ankle_angle(s.tibia.frame, s.foot.frame)
-    return PigAngles(angles, left_out, segments, measurements.warnings)
+    return PigAngles(angles, left_out, segments, measurements.warnings + _left_out(left_out))
+
+
+def _left_out(left_out: dict[str, str]) -> tuple[str, ...]:
+    """One warning listing the outputs left out, grouped by why."""
+    if not left_out:
+        return ()
+    by_reason: dict[str, list[str]] = {}
+    for label, why in left_out.items():
+        by_reason.setdefault(why, []).append(label)
+    parts = "; ".join(f"{', '.join(labels)} ({why})" for why, labels in by_reason.items())
+    return (f"{len(left_out)} Plug-in Gait angle output(s) left out: {parts}",)

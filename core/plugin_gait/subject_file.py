@@ -69,3 +69,31 @@ def read_subject_file(path: str | os.PathLike) -> SubjectFile:
         raise ArmsAnimationError(f"{shown}: not a Vicon subject file (no StaticParameter with"
                                  " a NAME)", option="subject")
     return SubjectFile(shown, values)
+
+
+def mapping_subject(path: str | os.PathLike) -> dict[str, float]:
+    """A marker-mapping file's ``[subject]`` table: PROCESSING's names -> mm or radians.
+
+    ``{}`` where the file has no such table. The file's other tables are the
+    marker set's (read by ``marker_sets.load_mapping``, which also reports a
+    file that is not TOML).
+    """
+    import tomllib
+
+    shown = str(path)
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ArmsAnimationError(f"{shown}: cannot read the mapping file's [subject] table"
+                                 f" ({exc})", option="markers") from None
+    table = data.get("subject", {})
+    if not isinstance(table, dict):
+        raise ArmsAnimationError(f"{shown}: subject must be a table of measurements"
+                                 " (LLegLength = 940 ...)", option="markers")
+    out = {}
+    for name, value in table.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ArmsAnimationError(f"{shown}: subject.{name} = {value!r} is not a number",
+                                     option="markers")
+        out[processing_name(name)] = float(value)
+    return out
