@@ -91,7 +91,6 @@ class PigAngles:
 
     angles: dict[str, np.ndarray]
     left_out: dict[str, str]
-    segments: Segments
     warnings: tuple[str, ...]
 
 
@@ -117,8 +116,9 @@ class _Build:
     """Makes each segment once; a missing input leaves it None with its reason."""
 
     def __init__(self, markers: Mapping[str, np.ndarray], m: Measurements,
-                 options: PigOptions) -> None:
+                 options: PigOptions, progression: np.ndarray | None) -> None:
         self.p, self.m, self.o = markers, m, options
+        self.progression = progression
         self.up = up_vector(options.up)
         self.missing: dict[str, str] = {}
 
@@ -154,7 +154,9 @@ class _Build:
         pm = self.pelvis_markers("pelvis")
         progression = pelvis = thorax = head_u = head = None
         if pm is not None:
-            progression = seg.progression(*pm, self.up)
+            g = self.progression
+            g = seg.progression_axes(*pm, self.up) if g is None else g
+            progression = seg.progression(g, pm[0].shape[0])
             pelvis = seg.pelvis(*pm)
         else:
             self.missing["progression"] = self.missing["pelvis"]
@@ -249,9 +251,14 @@ class _Build:
 
 
 def pig_segments(markers: Mapping[str, np.ndarray], measurements: Measurements,
-                 options: PigOptions = PigOptions()) -> Segments:
-    """Every Plug-in Gait segment the markers (label -> (frames, 3) metres) allow."""
-    b = _Build(markers, measurements, options)
+                 options: PigOptions = PigOptions(), *,
+                 progression: np.ndarray | None = None) -> Segments:
+    """Every Plug-in Gait segment the markers (label -> (frames, 3) metres) allow.
+
+    ``progression``: the trial's progression frame (3, 3) where the markers are
+    a part of it; by default it is found from these markers.
+    """
+    b = _Build(markers, measurements, options, progression)
     progression, pelvis, thorax, head_u, head = b.body()
     sides = {}
     for side, letter in SIDES:
@@ -275,10 +282,35 @@ def _why(segments: Segments, name: str, side: str) -> str:
     return f"no {name}"
 
 
+# Frames per block: every array of a block stays in the processor's cache.
+BLOCK = 4096
+
+
+def progression_of(markers: Mapping[str, np.ndarray], up: str) -> np.ndarray | None:
+    """The whole trial's progression frame (3, 3), None where the pelvis markers are missing."""
+    pelvis = _Build(markers, None, PigOptions(up=up), None).pelvis_markers("pelvis")
+    return None if pelvis is None else seg.progression_axes(*pelvis, up_vector(up))
+
+
 def pig_angles(markers: Mapping[str, np.ndarray], measurements: Measurements,
                options: PigOptions = PigOptions()) -> PigAngles:
-    """The 26 Plug-in Gait angle outputs the markers allow, in degrees, every frame."""
-    segments = pig_segments(markers, measurements, options)
+    """The 26 Plug-in Gait angle outputs the markers allow, in degrees, every frame.
+
+    Worked out in blocks of :data:`BLOCK` frames (the progression frame once,
+    from the whole trial): the same numbers, several times faster on long trials.
+    """
+    frames = max((len(v) for v in markers.values()), default=0)
+    g = progression_of(markers, options.up)
+    blocks = [_block_angles({k: v[start:start + BLOCK] for k, v in markers.items()},
+                            measurements, options, g)
+              for start in range(0, max(frames, 1), BLOCK)]
+    angles = {label: np.concatenate([b[0][label] for b in blocks]) for label in blocks[0][0]}
+    left_out = blocks[0][1]
+    return PigAngles(angles, left_out, measurements.warnings + _left_out(left_out))
+
+
+def _block_angles(markers, measurements, options, g) -> tuple[dict, dict]:
+    segments = pig_segments(markers, measurements, options, progression=g)
     angles: dict[str, np.ndarray] = {}
     left_out: dict[str, str] = {}
     for output in OUTPUTS:
@@ -298,7 +330,7 @@ def pig_angles(markers: Mapping[str, np.ndarray], measurements: Measurements,
             left_out[label] = _why(segments, "tibia" if s.tibia is None else "foot", side)
         else:
             angles[label] = abs_ankle_angle(s.tibia.frame, s.foot.frame)
-    return PigAngles(angles, left_out, segments, measurements.warnings + _left_out(left_out))
+    return angles, left_out
 
 
 def _left_out(left_out: dict[str, str]) -> tuple[str, ...]:

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .rotations import SEQUENCES, relative, wrap_degrees
+from .fast import dot
+from .rotations import cardan, wrap_once
 
 SIDES = (("left", "L"), ("right", "R"))
 _TERM = re.compile(r"^(?P<pre>-?\d+)?(?P<sign>[+-])?a(?P<index>[012])(?P<post>[+-]\d+)?$")
@@ -94,14 +95,22 @@ LABELS: tuple[str, ...] = tuple(
 
 def output_angles(output: Output, side: str, parent: np.ndarray, child: np.ndarray) -> np.ndarray:
     """``(frames, 3)`` degrees of one output on one side, from the two segment frames."""
-    raw = np.degrees(SEQUENCES[output.sequence](relative(parent, child)))
-    written = [c.sign * raw[..., c.index] + c.offset for c in output.signs(side)]
-    return wrap_degrees(np.stack(written, axis=-1))
+    raw = cardan(output.sequence, parent, child)
+    out = np.empty(raw[0].shape + (3,))
+    for k, c in enumerate(output.signs(side)):
+        value = np.degrees(raw[c.index])
+        if c.sign < 0:
+            np.negative(value, out=value)
+        if c.offset:
+            value = wrap_once(value + c.offset)
+        out[..., k] = value
+    # a negated angle of exactly 180 reads -180: Nexus's range is (-180, 180]
+    return np.where(out == -180.0, 180.0, out)
 
 
 def abs_ankle_angle(tibia: np.ndarray, foot: np.ndarray) -> np.ndarray:
     """``(frames, 3)`` degrees: (asin(-z_tibia · z_foot), 0, 0), the foot's own frame as used."""
-    dot = np.clip(np.sum(tibia[..., 2] * foot[..., 2], axis=-1), -1.0, 1.0)
-    first = np.degrees(np.arcsin(-dot))
+    along = np.clip(dot(tibia[..., 2], foot[..., 2]), -1.0, 1.0)
+    first = np.degrees(np.arcsin(-along))
     zeros = np.where(np.isnan(first), np.nan, 0.0)
     return np.stack((first, zeros, zeros), axis=-1)

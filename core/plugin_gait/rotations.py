@@ -9,17 +9,21 @@ Reference Guide*; Baker 2001; pyCGM2's ``cgm.py`` chooses the sequences).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-
-def axes(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """The frame whose columns are ``x``, ``y``, ``z`` (each ``(..., 3)``)."""
-    return np.stack((x, y, z), axis=-1)
+from .fast import entry
 
 
 def relative(parent: np.ndarray, child: np.ndarray) -> np.ndarray:
     """``parentᵀ · child``: the child's axes in the parent's coordinates, frame by frame."""
-    return np.einsum("...ji,...jk->...ik", parent, child)
+    return np.matmul(np.swapaxes(parent, -1, -2), child)
+
+
+def turned(frame: np.ndarray, turn: np.ndarray) -> np.ndarray:
+    """``frame · turn`` for every frame, ``turn`` one constant rotation (3, 3)."""
+    return (frame.reshape(-1, 3) @ turn).reshape(frame.shape)
 
 
 def about_y(angle: np.ndarray | float) -> np.ndarray:
@@ -38,26 +42,45 @@ def about_x(angle: np.ndarray | float) -> np.ndarray:
                      np.stack((zero, s, c), -1)), -2)
 
 
+Angles = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def _yxz(m: Callable[[int, int], np.ndarray]) -> Angles:
+    with np.errstate(invalid="ignore"):
+        beta = np.arcsin(np.clip(-m(1, 2), -1.0, 1.0))
+    return np.arctan2(m(0, 2), m(2, 2)), beta, np.arctan2(m(1, 0), m(1, 1))
+
+
+def _xyz(m: Callable[[int, int], np.ndarray]) -> Angles:
+    with np.errstate(invalid="ignore"):
+        b = np.arcsin(np.clip(m(0, 2), -1.0, 1.0))
+    return np.arctan2(-m(1, 2), m(2, 2)), b, np.arctan2(-m(0, 1), m(0, 0))
+
+
 def yxz(m: np.ndarray) -> np.ndarray:
     """``(α, β, γ)`` radians with ``m = Ry(α)·Rx(β)·Rz(γ)``, shape ``(..., 3)``."""
-    with np.errstate(invalid="ignore"):
-        beta = np.arcsin(np.clip(-m[..., 1, 2], -1.0, 1.0))
-    return np.stack((np.arctan2(m[..., 0, 2], m[..., 2, 2]), beta,
-                     np.arctan2(m[..., 1, 0], m[..., 1, 1])), axis=-1)
+    return np.stack(_yxz(lambda i, j: m[..., i, j]), axis=-1)
 
 
 def xyz(m: np.ndarray) -> np.ndarray:
     """``(a, b, c)`` radians with ``m = Rx(a)·Ry(b)·Rz(c)``, shape ``(..., 3)``."""
-    with np.errstate(invalid="ignore"):
-        b = np.arcsin(np.clip(m[..., 0, 2], -1.0, 1.0))
-    return np.stack((np.arctan2(-m[..., 1, 2], m[..., 2, 2]), b,
-                     np.arctan2(-m[..., 0, 1], m[..., 0, 0])), axis=-1)
+    return np.stack(_xyz(lambda i, j: m[..., i, j]), axis=-1)
 
 
-SEQUENCES = {"YXZ": yxz, "XYZ": xyz}
+def cardan(sequence: str, parent: np.ndarray, child: np.ndarray) -> Angles:
+    """The Cardan angles (radians, three arrays) of ``parentᵀ · child`` in ``sequence``.
+
+    ``sequence`` is "YXZ" or "XYZ". Only the five entries each sequence reads
+    are computed (the whole product would cost more than the angles).
+    """
+    decompose = {"YXZ": _yxz, "XYZ": _xyz}[sequence]
+    return decompose(lambda i, j: entry(parent, child, i, j))
 
 
-def wrap_degrees(angles: np.ndarray) -> np.ndarray:
-    """Angles in degrees brought to (-180, 180]."""
-    wrapped = np.mod(angles + 180.0, 360.0) - 180.0
-    return np.where(wrapped == -180.0, 180.0, wrapped)
+SEQUENCES = ("YXZ", "XYZ")
+
+
+def wrap_once(angles: np.ndarray) -> np.ndarray:
+    """Angles within (-540, 540] degrees brought to (-180, 180] (one turn at most)."""
+    return np.where(angles > 180.0, angles - 360.0,
+                    np.where(angles <= -180.0, angles + 360.0, angles))

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..joint_centres import chord, pig_pelvis_frame, pig_thorax, unit
-from .rotations import about_x, about_y, axes
+from ..joint_centres import chord, pig_pelvis_frame, pig_thorax
+from .fast import axes, cross, orthogonal, unit
+from .rotations import about_x, about_y, turned
 
 
 @dataclass(frozen=True)
@@ -39,11 +40,6 @@ class Segment:
         return self.frame[..., 2]
 
 
-def _orthogonal(v: np.ndarray, to: np.ndarray) -> np.ndarray:
-    """``v`` without its part along the unit vector ``to``."""
-    return v - np.sum(v * to, axis=-1, keepdims=True) * to
-
-
 def mid(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The point half-way between two markers."""
     return (a + b) / 2.0
@@ -55,36 +51,41 @@ def _lateral_sign(side: str) -> float:
     return 1.0 if side == "left" else -1.0
 
 
-def progression(lasi: np.ndarray, rasi: np.ndarray, sacr: np.ndarray,
-                up: np.ndarray) -> Segment:
-    """The progression frame: x the lab axis the subject walks (or faces) along, z the vertical.
+def progression_axes(lasi: np.ndarray, rasi: np.ndarray, sacr: np.ndarray,
+                     up: np.ndarray) -> np.ndarray:
+    """The progression frame (3, 3): x the lab axis the subject walks (or faces) along, z up.
 
     Plug-in Gait measures the pelvis, thorax, head and foot progression in it,
     not in the lab (Vicon, *Plug-in Gait Reference Guide*, "progression
-    frame"; pyCGM2 ``progressionFrame``). The walk is the first ASIS marker's
+    frame"; pyCGM2 ``progressionFrame``). The walk is the left ASIS marker's
     travel between its first and last valid frames; under 0.8 m of horizontal
     travel the pelvis's facing (mid-ASIS minus sacrum) over the middle tenth
     of the frames decides. Either is snapped to the horizontal lab axis it is
-    closest to. One frame, repeated for every frame.
+    closest to. One frame for the whole trial; NaN where no frame has LASI.
     """
     up = np.asarray(up, dtype=float)
     valid = np.flatnonzero(np.isfinite(lasi).all(axis=-1))
     if valid.size == 0:
-        return Segment(np.full(lasi.shape, np.nan), np.full(lasi.shape + (3,), np.nan))
-    travel = lasi[valid[-1]] - lasi[valid[0]]
-    horizontal = _orthogonal(travel, up)
+        return np.full((3, 3), np.nan)
+    horizontal = orthogonal(lasi[valid[-1]] - lasi[valid[0]], up)
     if np.linalg.norm(horizontal) < 0.8:
         frames = lasi.shape[0]
         middle = slice(int(frames * 0.45), max(int(frames * 0.55), int(frames * 0.45) + 1))
         facing = mid(lasi, rasi)[middle] - sacr[middle]
-        horizontal = _orthogonal(np.nanmean(facing, axis=0), up)
+        with np.errstate(invalid="ignore"):
+            horizontal = orthogonal(np.nanmean(facing, axis=0), up)
     lab = np.eye(3)[np.abs(up) < 0.5]  # the two horizontal lab axes
     components = lab @ horizontal
+    if not np.isfinite(components).all():
+        return np.full((3, 3), np.nan)
     best = int(np.argmax(np.abs(components)))
     x = lab[best] * np.sign(components[best])
-    frame = axes(x, np.cross(up, x), up)
-    shape = (lasi.shape[0], 3, 3)
-    return Segment(np.zeros(lasi.shape), np.broadcast_to(frame, shape).copy())
+    return axes(x, cross(up, x), up)
+
+
+def progression(axes_: np.ndarray, frames: int) -> Segment:
+    """The progression frame as a segment of ``frames`` frames (at the lab's origin)."""
+    return Segment(np.zeros((frames, 3)), np.broadcast_to(axes_, (frames, 3, 3)))
 
 
 def pelvis(lasi: np.ndarray, rasi: np.ndarray, sacr: np.ndarray) -> Segment:
@@ -104,8 +105,8 @@ def femur(hjc: np.ndarray, kjc: np.ndarray, kne: np.ndarray, side: str) -> Segme
     """
     z = unit(hjc - kjc)
     lateral = _lateral_sign(side) * (kne - kjc)
-    y = unit(_orthogonal(lateral, z))
-    return Segment(kjc, axes(np.cross(y, z), y, z))
+    y = unit(orthogonal(lateral, z))
+    return Segment(kjc, axes(cross(y, z), y, z))
 
 
 def tibia(kjc: np.ndarray, ajc: np.ndarray, ank: np.ndarray, side: str) -> Segment:
@@ -115,8 +116,8 @@ def tibia(kjc: np.ndarray, ajc: np.ndarray, ank: np.ndarray, side: str) -> Segme
     """
     z = unit(kjc - ajc)
     lateral = _lateral_sign(side) * (ank - ajc)
-    y = unit(_orthogonal(lateral, z))
-    return Segment(ajc, axes(np.cross(y, z), y, z))
+    y = unit(orthogonal(lateral, z))
+    return Segment(ajc, axes(cross(y, z), y, z))
 
 
 def foot_uncorrected(ajc: np.ndarray, toe: np.ndarray, tibia_y: np.ndarray) -> Segment:
@@ -127,8 +128,8 @@ def foot_uncorrected(ajc: np.ndarray, toe: np.ndarray, tibia_y: np.ndarray) -> S
     offsets below (Davis 1991; pyCGM ``footJointCenter``, ``uncorrect_footaxis``).
     """
     z = unit(ajc - toe)
-    x = unit(np.cross(tibia_y, z))
-    return Segment(toe, axes(x, np.cross(z, x), z))
+    x = unit(cross(tibia_y, z))
+    return Segment(toe, axes(x, cross(z, x), z))
 
 
 def foot_corrected(uncorrected: Segment, plantar_flexion: float, rotation_offset: float,
@@ -141,7 +142,7 @@ def foot_corrected(uncorrected: Segment, plantar_flexion: float, rotation_offset
     """
     k = -_lateral_sign(side)
     turn = about_y(-plantar_flexion) @ about_x(k * rotation_offset)
-    return Segment(uncorrected.origin, uncorrected.frame @ turn)
+    return Segment(uncorrected.origin, turned(uncorrected.frame, turn))
 
 
 def foot_static(ajc: np.ndarray, hee: np.ndarray, toe: np.ndarray, tibia_y: np.ndarray,
@@ -155,10 +156,10 @@ def foot_static(ajc: np.ndarray, hee: np.ndarray, toe: np.ndarray, tibia_y: np.n
     del ajc  # the heel-toe line alone sets the static foot's long axis
     z = hee - toe
     if flat:
-        z = _orthogonal(z, np.asarray(up, dtype=float))
+        z = orthogonal(z, np.asarray(up, dtype=float))
     z = unit(z)
-    x = unit(np.cross(tibia_y, z))
-    return Segment(toe, axes(x, np.cross(z, x), z))
+    x = unit(cross(tibia_y, z))
+    return Segment(toe, axes(x, cross(z, x), z))
 
 
 def thorax(clav: np.ndarray, strn: np.ndarray, c7: np.ndarray, t10: np.ndarray,
@@ -179,8 +180,8 @@ def head_uncorrected(lfhd: np.ndarray, rfhd: np.ndarray, lbhd: np.ndarray,
     """
     front, back = mid(lfhd, rfhd), mid(lbhd, rbhd)
     x = unit(front - back)
-    z = unit(np.cross(x, unit(mid(lfhd, lbhd) - mid(rfhd, rbhd))))
-    return Segment(front, axes(x, np.cross(z, x), z))
+    z = unit(cross(x, unit(mid(lfhd, lbhd) - mid(rfhd, rbhd))))
+    return Segment(front, axes(x, cross(z, x), z))
 
 
 def head(uncorrected: Segment, head_offset: float) -> Segment:
@@ -189,7 +190,7 @@ def head(uncorrected: Segment, head_offset: float) -> Segment:
     The head markers are not level with the Frankfort plane; the static
     trial's mean tilt is taken out. Vicon, *Plug-in Gait Reference Guide*.
     """
-    return Segment(uncorrected.origin, uncorrected.frame @ about_y(head_offset))
+    return Segment(uncorrected.origin, turned(uncorrected.frame, about_y(head_offset)))
 
 
 def humerus(sjc: np.ndarray, ejc: np.ndarray, wjc: np.ndarray) -> Segment:
@@ -198,8 +199,8 @@ def humerus(sjc: np.ndarray, ejc: np.ndarray, wjc: np.ndarray) -> Segment:
     y = unit(unit(WJC - EJC) × z), x = y × z. Vicon, *Plug-in Gait Reference Guide*.
     """
     z = unit(sjc - ejc)
-    y = unit(np.cross(unit(wjc - ejc), z))
-    return Segment(ejc, axes(np.cross(y, z), y, z))
+    y = unit(cross(unit(wjc - ejc), z))
+    return Segment(ejc, axes(cross(y, z), y, z))
 
 
 def radius(humerus_y: np.ndarray, ejc: np.ndarray, wjc: np.ndarray) -> Segment:
@@ -207,8 +208,8 @@ def radius(humerus_y: np.ndarray, ejc: np.ndarray, wjc: np.ndarray) -> Segment:
 
     x = unit(y × z′), z = x × y. Vicon, *Plug-in Gait Reference Guide*.
     """
-    x = unit(np.cross(humerus_y, unit(ejc - wjc)))
-    return Segment(wjc, axes(x, humerus_y, np.cross(x, humerus_y)))
+    x = unit(cross(humerus_y, unit(ejc - wjc)))
+    return Segment(wjc, axes(x, humerus_y, cross(x, humerus_y)))
 
 
 def hand(wra: np.ndarray, wrb: np.ndarray, wjc: np.ndarray, fin: np.ndarray, side: str, *,
@@ -224,5 +225,5 @@ def hand(wra: np.ndarray, wrb: np.ndarray, wjc: np.ndarray, fin: np.ndarray, sid
     hnd = chord(wri, wjc, fin, hand_thickness / 2.0 + marker_radius)
     z = unit(wjc - hnd)
     across = unit(_lateral_sign(side) * (wri - wra))
-    x = unit(np.cross(across, z))
-    return Segment(hnd, axes(x, np.cross(z, x), z))
+    x = unit(cross(across, z))
+    return Segment(hnd, axes(x, cross(z, x), z))
