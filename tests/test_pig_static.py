@@ -2,6 +2,7 @@
 
 import dataclasses
 
+import numpy as np
 import pytest
 from folders import SAMPLES
 from test_plugin_gait import rms_against_file
@@ -106,3 +107,56 @@ def test_a_trial_with_neither_feet_nor_head_gives_no_offsets(static):
                if not k.endswith(("TOE", "HEE", "FHD", "BHD"))}
     with pytest.raises(ArmsAnimationError, match="static trial needs"):
         static_offsets(static.path, markers, subject_measurements(static))
+
+
+# --- one trial with its options: what the command line runs ------------------------------
+
+def test_a_motion_trial_with_its_static_trial_gives_nexus_angles_and_the_offsets(static, motion):
+    from arms_animation.core.plugin_gait.trial import TrialOptions, trial_angles
+
+    result = trial_angles(motion, TrialOptions(static=static, foot_flat=True))
+    assert result.offsets.path == static.path and result.warnings == ()
+    assert result.measurements.head_offset.source == f"static trial {static.path}"
+    for label, (_, error) in rms_against_file(motion, result.angles).items():
+        assert error.max() < 0.001, (label, error)
+
+
+def test_a_calibration_gives_its_own_angles_and_the_offsets_nexus_stored(static, motion):
+    from arms_animation.core.plugin_gait.trial import TrialOptions, trial_angles
+
+    result = trial_angles(static, TrialOptions(calibration=True, foot_flat=True))
+    assert len(result.angles) == 26
+    for label, (_, error) in rms_against_file(static, result.angles).items():
+        assert error.max() < 0.001, (label, error)
+    for name, value in result.offsets.values().items():
+        assert value == pytest.approx(float(motion.parameter("PROCESSING", name)[0]), abs=1e-5)
+
+
+@pytest.mark.parametrize("which, options, said", [
+    ("motion", {"foot_flat": True}, "foot-flat option applies where static offsets"),
+    ("motion", {"calibration": True}, "travels .* m; a calibration is fitted on a standing"),
+])
+def test_options_that_do_not_fit_the_trial_are_refused(static, motion, which, options, said):
+    from arms_animation.core.plugin_gait.trial import TrialOptions, trial_angles
+
+    with pytest.raises(ArmsAnimationError, match=said):
+        trial_angles({"motion": motion, "static": static}[which], TrialOptions(**options))
+
+
+def test_a_standing_trial_fitted_as_a_walk_is_hinted(static):
+    from arms_animation.core.plugin_gait.trial import TrialOptions, trial_angles
+
+    result = trial_angles(static, TrialOptions())
+    assert any("looks like a standing trial" in w for w in result.warnings)
+    assert result.offsets is None
+
+
+def test_another_subjects_static_trial_is_refused(static, motion):
+    from arms_animation.core.plugin_gait.trial import TrialOptions, trial_angles
+
+    shrunk = {k: v for k, v in static.parameters["PROCESSING"].items()}
+    shrunk["LLEGLENGTH"] = shrunk["RLEGLENGTH"] = np.array([500.0])  # another, smaller subject
+    other = dataclasses.replace(static, parameters={**static.parameters, "PROCESSING": shrunk},
+                                points=static.points * 0.7)
+    with pytest.raises(ArmsAnimationError, match="is not a static trial of the subject of"):
+        trial_angles(motion, TrialOptions(static=other))
