@@ -27,9 +27,12 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def unit(v: np.ndarray) -> np.ndarray:
-    """``v / |v|`` row-wise; NaN where ``v`` is zero or NaN."""
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return v / np.sqrt(dot(v, v))[..., None]
+    """``v / |v|`` row-wise; NaN where ``v`` is zero or NaN.
+
+    Quiet about 0/0 only inside ``np.errstate``: the model's entry points set
+    it once for all frames (a context per call costs more than the division).
+    """
+    return v / np.sqrt(dot(v, v))[..., None]
 
 
 def orthogonal(v: np.ndarray, to: np.ndarray) -> np.ndarray:

@@ -258,7 +258,11 @@ def pig_segments(markers: Mapping[str, np.ndarray], measurements: Measurements,
     ``progression``: the trial's progression frame (3, 3) where the markers are
     a part of it; by default it is found from these markers.
     """
-    b = _Build(markers, measurements, options, progression)
+    with np.errstate(invalid="ignore", divide="ignore"):  # NaN where a marker is missing
+        return _segments(_Build(markers, measurements, options, progression))
+
+
+def _segments(b: _Build) -> Segments:
     progression, pelvis, thorax, head_u, head = b.body()
     sides = {}
     for side, letter in SIDES:
@@ -301,9 +305,10 @@ def pig_angles(markers: Mapping[str, np.ndarray], measurements: Measurements,
     """
     frames = max((len(v) for v in markers.values()), default=0)
     g = progression_of(markers, options.up)
-    blocks = [_block_angles({k: v[start:start + BLOCK] for k, v in markers.items()},
-                            measurements, options, g)
-              for start in range(0, max(frames, 1), BLOCK)]
+    with np.errstate(invalid="ignore", divide="ignore"):  # NaN where a marker is missing
+        blocks = [_block_angles({k: v[start:start + BLOCK] for k, v in markers.items()},
+                                measurements, options, g)
+                  for start in range(0, max(frames, 1), BLOCK)]
     angles = {label: np.concatenate([b[0][label] for b in blocks]) for label in blocks[0][0]}
     left_out = blocks[0][1]
     return PigAngles(angles, left_out, measurements.warnings + _left_out(left_out))

@@ -46,14 +46,12 @@ Angles = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def _yxz(m: Callable[[int, int], np.ndarray]) -> Angles:
-    with np.errstate(invalid="ignore"):
-        beta = np.arcsin(np.clip(-m(1, 2), -1.0, 1.0))
+    beta = np.arcsin(np.clip(-m(1, 2), -1.0, 1.0))  # NaN stays NaN, quietly
     return np.arctan2(m(0, 2), m(2, 2)), beta, np.arctan2(m(1, 0), m(1, 1))
 
 
 def _xyz(m: Callable[[int, int], np.ndarray]) -> Angles:
-    with np.errstate(invalid="ignore"):
-        b = np.arcsin(np.clip(m(0, 2), -1.0, 1.0))
+    b = np.arcsin(np.clip(m(0, 2), -1.0, 1.0))
     return np.arctan2(-m(1, 2), m(2, 2)), b, np.arctan2(-m(0, 1), m(0, 0))
 
 
