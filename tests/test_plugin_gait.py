@@ -68,6 +68,19 @@ def test_walking_the_other_way_reads_the_same_pelvis(motion):
     assert np.all(np.abs(np.nanmean(pelvis, axis=0)) < 20.0)
 
 
+def test_a_y_up_lab_reads_the_same_once_its_vertical_is_given(motion):
+    """The same trial in a lab whose vertical is +Y (x kept, z toward the old -y)."""
+    markers = recording_markers(motion)
+    to_y_up = np.array([[1.0, 0, 0], [0, 0, 1], [0, -1, 0]])
+    turned = {k: v @ to_y_up.T for k, v in markers.items()}
+    ours = pig_angles(markers, subject_measurements(motion)).angles
+    theirs = pig_angles(turned, subject_measurements(motion), PigOptions(up="+Y")).angles
+    for label in ours:
+        np.testing.assert_allclose(theirs[label], ours[label], atol=1e-9, err_msg=label)
+    wrong = pig_angles(turned, subject_measurements(motion), PigOptions(up="+Z")).angles
+    assert np.nanmax(np.abs(wrong["LPelvisAngles"] - ours["LPelvisAngles"])) > 45.0
+
+
 def test_a_marker_missing_leaves_out_only_what_needs_it(motion):
     markers = recording_markers(motion)
     del markers["LTOE"]
