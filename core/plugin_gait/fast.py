@@ -46,8 +46,3 @@ def axes(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
     out = np.empty(x.shape + (3,))
     out[..., 0], out[..., 1], out[..., 2] = x, y, z
     return out
-
-
-def entry(parent: np.ndarray, child: np.ndarray, i: int, j: int) -> np.ndarray:
-    """``(parentᵀ · child)[i, j]``: the parent's axis i dotted with the child's axis j."""
-    return dot(parent[..., :, i], child[..., :, j])

@@ -13,8 +13,6 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .fast import entry
-
 
 def relative(parent: np.ndarray, child: np.ndarray) -> np.ndarray:
     """``parentᵀ · child``: the child's axes in the parent's coordinates, frame by frame."""
@@ -72,7 +70,10 @@ def cardan(sequence: str, parent: np.ndarray, child: np.ndarray) -> Angles:
     are computed (the whole product would cost more than the angles).
     """
     decompose = {"YXZ": _yxz, "XYZ": _xyz}[sequence]
-    return decompose(lambda i, j: entry(parent, child, i, j))
+    # frames last, each entry's row contiguous: the dot products run at memory speed
+    p = np.ascontiguousarray(np.moveaxis(parent, (-2, -1), (0, 1)))
+    c = np.ascontiguousarray(np.moveaxis(child, (-2, -1), (0, 1)))
+    return decompose(lambda i, j: p[0, i] * c[0, j] + p[1, i] * c[1, j] + p[2, i] * c[2, j])
 
 
 SEQUENCES = ("YXZ", "XYZ")
