@@ -111,10 +111,9 @@ class ARMS_ANIMATION_OT_animate(_Guarded, bpy.types.Operator):
         if self.missing_model(context):
             return {"CANCELLED"}
         if self.motion == "FILE":
-            if not self.filepath:
-                self.report({"ERROR"}, "choose a motion file first")
+            source = _chosen_file(self, self.filepath, "a motion file")
+            if source is None:
                 return {"CANCELLED"}
-            source = bpy.path.abspath(self.filepath)
         else:
             source = self.motion  # BENDING or LIFTING: the core knows the built-ins by name
         animation = animate(context.scene, source, self.clamp)
@@ -123,6 +122,14 @@ class ARMS_ANIMATION_OT_animate(_Guarded, bpy.types.Operator):
         self.report({"INFO"}, f"{animation.name}: {animation.frames} frames at "
                               f"{animation.fps:g} fps")
         return {"FINISHED"}
+
+
+def _chosen_file(operator, path: str, what: str) -> str | None:
+    """The absolute path of a file property, or None (and an ERROR report) if it is empty."""
+    if not path:
+        operator.report({"ERROR"}, f"choose {what} first")
+        return None
+    return bpy.path.abspath(path)
 
 
 class ARMS_ANIMATION_OT_export_c3d(_Guarded, bpy.types.Operator, ExportHelper):
@@ -230,30 +237,31 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
         return _in_mode(context, ("OBJECT",))
 
     def run(self, context):
+        from ..core.fit_options import FitOptions
         from .recording import import_recording
 
         if self.markers == "FILE":
-            if not self.mapping:
-                self.report({"ERROR"}, "choose a mapping file first")
+            markers = _chosen_file(self, self.mapping, "a mapping file")
+            if markers is None:
                 return {"CANCELLED"}
-            markers = bpy.path.abspath(self.mapping)
         else:
             markers = self.markers.lower().replace("_", "-")
         path = bpy.path.abspath(self.filepath)
-        _, result = import_recording(
-            context.scene, path, markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
+        options = FitOptions(
+            markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
             lowpass=self.lowpass, clamp=self.clamp,
             static=bpy.path.abspath(self.static) if self.static else None,
-            marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None,
-            show_markers=self.show_markers, z_up=self.z_up)
-        for warning in result.report.get("warnings", ()):
+            marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None)
+        _, result = import_recording(context.scene, path, options,
+                                     show_markers=self.show_markers, z_up=self.z_up)
+        for warning in result.warnings:
             self.report({"WARNING"}, warning)
         vertical = result.animation.screen[1]
         if self.z_up and vertical.upper() != "+Y":
             self.report({"WARNING"}, f"the lab's vertical is {vertical} (POINT:Y_SCREEN), "
                                      "not +Y: nothing turned")
-        rmse = result.report.get("rmse_mm")
-        error = f", RMSE {rmse:.1f} mm" if isinstance(rmse, (int, float)) else ""
+        rmse = result.report.rmse_mm
+        error = "" if rmse is None else f", RMSE {rmse:.1f} mm"
         self.report({"INFO"}, f"{path}: {result.animation.frames} frames at "
                               f"{result.animation.fps:g} fps{error}")
         return {"FINISHED"}
