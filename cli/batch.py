@@ -239,7 +239,7 @@ def fit_file(file: Path, out_dir: Path, options: FitOptions) -> dict:
 
     result = fit(file, options)
     target = (out_dir / file.name).with_suffix(".c3d")
-    write_animation(target, result.animation, angles=options.angles)
+    write_animation(target, result.animation, angles=result.angles or options.angles)
     write_atomic(target.with_suffix(".json"), result.report.to_json())
     report = result.report
     return {"frames": report.frames, "fitted_frames": report.fitted_frames,

@@ -44,7 +44,19 @@ def add(commands) -> None:
     p.add_argument("--clamp", action="store_true",
                    help="limit articulations to the anatomical ranges (reported either way)")
     p.add_argument("--angles", action="store_true",
-                   help="also write the clinical joint angles into the fitted C3D")
+                   help="also write the joint angles into the fitted C3D: Plug-in Gait's 26 "
+                   "where its markers allow (docs/plug-in-gait.md)")
+    p.add_argument("--subject", metavar="FILE.vsk",
+                   help="the subject's measurements from a Vicon subject file")
+    p.add_argument("--measurements", type=_measurements, metavar="NAME=VALUE,...",
+                   help="subject measurements over every other source, PROCESSING's names in "
+                   "mm or radians (LLegLength=940,RLegLength=938)")
+    p.add_argument("--calibration", action="store_true",
+                   help="the recording is a standing trial: compute its static offsets, print "
+                   "them and write them to the fitted file's PROCESSING group")
+    p.add_argument("--foot-flat", action="store_true",
+                   help="the subject's foot-flat option, where static offsets are computed "
+                   "(with --calibration or --static)")
     fit_extras.add_arguments(p)
     batch.add_arguments(p)
     p.set_defaults(run=run)
@@ -74,11 +86,13 @@ def run(args: argparse.Namespace) -> int | None:
     result = fit(args.recording[0], options)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    write_animation(output, result.animation, angles=options.angles)
+    write_animation(output, result.animation, angles=result.angles or options.angles)
     if args.report:
         write_atomic(Path(args.report), result.report.to_json())
     lines = fit_extras.write(args, result, title=Path(args.recording[0]).name)
     print(table(result.report, output))
+    for line in plugin_gait_lines(result.report):
+        print(line)
     for line in lines:
         print(line)
     return None
@@ -89,13 +103,14 @@ def options_from(args: argparse.Namespace) -> FitOptions:
     return FitOptions(markers=args.markers, static=args.static,
                       marker_diameter=args.marker_diameter, refine=args.refine,
                       fill_gaps=args.fill_gaps, lowpass=args.lowpass, clamp=args.clamp,
-                      angles=args.angles)
+                      angles=args.angles, subject=args.subject, measurements=args.measurements,
+                      calibration=args.calibration, foot_flat=args.foot_flat)
 
 
 def _not_an_input(args: argparse.Namespace) -> None:
     """Refuse an output that is one of the inputs: writing it would destroy what it comes from."""
     inputs = {"recording": args.recording[0], "static trial": args.static,
-              "mapping file": args.markers}
+              "subject file": args.subject, "mapping file": args.markers}
     for option in ("output", "report", "motion_out"):
         target = getattr(args, option, None)
         if not target or not os.path.exists(target):
@@ -136,6 +151,37 @@ def table(report: FitReport, output: Path | str) -> str:
         lines.append("left out: " + ", ".join(f"{label} {n} frames"
                                               for label, n in report.left_out.items()))
     return "\n".join(lines)
+
+
+def plugin_gait_lines(report: FitReport) -> list[str]:
+    """Plug-in Gait's angles in a line, and a calibration's static offsets (radians)."""
+    pig = report.plugin_gait
+    if pig is None:
+        return []
+    lines = []
+    if report.options.angles:
+        lines.append(f"angles: {len(pig.from_markers)} Plug-in Gait outputs from markers, "
+                     f"{len(pig.from_tree)} from the fitted tree, "
+                     f"{26 - len(pig.from_markers) - len(pig.from_tree)} left out")
+    if report.options.calibration and pig.static_offsets:
+        lines.append("static offsets (rad, written to PROCESSING): " + ", ".join(
+            f"{name} {value:.6f}" for name, value in pig.static_offsets.items()))
+    return lines
+
+
+def _measurements(text: str) -> dict[str, float]:
+    """``NAME=VALUE,NAME=VALUE`` as a dict of numbers (names are checked by the core)."""
+    values = {}
+    for item in text.split(","):
+        name, sep, value = item.partition("=")
+        try:
+            number = float(value)
+        except ValueError:
+            number = math.nan
+        if not sep or not name.strip() or not math.isfinite(number):
+            raise argparse.ArgumentTypeError(f"{item!r} is not NAME=NUMBER")
+        values[name.strip()] = number
+    return values
 
 
 def _millimetres(text: str) -> float:

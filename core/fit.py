@@ -46,6 +46,7 @@ class FitResult:
     animation: Animation
     centres: object  # JointCentres: the measured joint centres
     report: FitReport
+    angles: object = None  # plugin_gait.AnglePoints: the angle points to write; None: none
 
     @property
     def warnings(self) -> tuple[str, ...]:
@@ -72,7 +73,15 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
     result = fit_centres(centres, recording.rate, first_frame=recording.first_frame,
                          screen=(recording.x_screen, centres.up or recording.y_screen),
                          name=recording.path, static=static_centres, options=options)
-    return replace(result, animation=replace(result.animation, events=recording.events()))
+    result = replace(result, animation=replace(result.animation, events=recording.events()))
+    if options.angles or options.calibration:
+        from .plugin_gait.fitted import fitted_angles
+
+        points, pig, said = fitted_angles(recording, static, result.animation, options)
+        report = replace(result.report, plugin_gait=pig,
+                         warnings=(*result.report.warnings, *said))
+        result = replace(result, report=report, angles=points)
+    return result
 
 
 def _recording(source) -> Recording:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, fields
 
 from .errors import ArmsAnimationError
@@ -26,7 +27,13 @@ class FitOptions:
     file's); ``refine``: least squares after the closed form; ``fill_gaps``:
     the longest gap (frames) interpolated; ``lowpass``: a cut-off in Hz (0: no
     filter); ``clamp``: articulations limited to the anatomical ranges;
-    ``angles``: the clinical joint angles written beside the fitted joints.
+    ``angles``: the joint angles written beside the fitted joints (Plug-in
+    Gait's 26 where its markers allow); ``subject``: a Vicon subject file
+    (``.vsk``) of the subject's measurements; ``measurements``: explicit ones
+    (PROCESSING's names -> mm or radians), over every other source;
+    ``calibration``: the recording is a standing trial whose static offsets
+    are computed; ``foot_flat``: the subject's foot-flat option, where static
+    offsets are computed (a calibration, or a static trial).
     """
 
     markers: str = "auto"
@@ -37,6 +44,10 @@ class FitOptions:
     lowpass: float = 0.0
     clamp: bool = False
     angles: bool = False
+    subject: object = None  # str | os.PathLike | None: a .vsk file
+    measurements: Mapping[str, float] | None = None
+    calibration: bool = False
+    foot_flat: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.markers, str) or not self.markers.strip():
@@ -58,10 +69,25 @@ class FitOptions:
         if not (_number(self.lowpass) and self.lowpass >= 0):
             raise ArmsAnimationError(f"low-pass cut-off {self.lowpass!r} must be a frequency "
                                      "in Hz >= 0 (0: no filter)", option="lowpass")
-        for name in ("refine", "clamp", "angles"):
+        if not (self.subject is None or isinstance(self.subject, str | os.PathLike)):
+            raise ArmsAnimationError(f"subject file {self.subject!r} must be a path",
+                                     option="subject")
+        if self.measurements is not None and not (
+                isinstance(self.measurements, Mapping)
+                and all(_number(v) for v in self.measurements.values())):
+            raise ArmsAnimationError(f"measurements {self.measurements!r} must map names to "
+                                     "numbers (LLegLength = 940)", option="measurements")
+        for name in ("refine", "clamp", "angles", "calibration", "foot_flat"):
             if not isinstance(getattr(self, name), bool):
                 raise ArmsAnimationError(f"{name} {getattr(self, name)!r} must be true or "
                                          "false", option=name)
+        if self.foot_flat and not (self.calibration or self.static is not None):
+            raise ArmsAnimationError("the foot-flat option applies where static offsets are "
+                                     "computed: with a static trial, or a calibration",
+                                     option="foot_flat")
+        if self.calibration and self.static is not None:
+            raise ArmsAnimationError("a calibration trial is its own static trial: give one "
+                                     "or the other", option="calibration")
 
     def static_path(self) -> str | None:
         """The static trial as the report names it: its path."""
@@ -74,6 +100,9 @@ class FitOptions:
         """Plain values for JSON: every option, the static trial by its path."""
         plain = {f.name: getattr(self, f.name) for f in fields(self)}
         plain["static"] = self.static_path()
+        plain["subject"] = None if self.subject is None else os.fspath(self.subject)
+        plain["measurements"] = (None if self.measurements is None
+                                 else {k: float(v) for k, v in self.measurements.items()})
         plain["fill_gaps"] = int(self.fill_gaps)
         plain["lowpass"] = float(self.lowpass)
         if self.marker_diameter is not None:

@@ -288,7 +288,7 @@ BAD_CALLS = {
     "angles not a mapping": dict(angles=[np.zeros((5, 3))]),
     "angle shape": dict(angles={"LKneeAngles": np.zeros((4, 3))}),
     "angle infinite": dict(angles={"LKneeAngles": np.full((5, 3), np.inf)}),
-    "angle label too long": dict(angles={"LKneeAnglesXXXXXX": np.zeros((5, 3))}),
+    "angle label too long": dict(angles={"LKneeAngles" + "X" * 22: np.zeros((5, 3))}),
     "angle label clashes": dict(angles={"lkjc": np.zeros((5, 3))}),
     "angle labels clash": dict(angles={"LKneeAngles": np.zeros((5, 3)),
                                        "LKNEEANGLES": np.zeros((5, 3))}),

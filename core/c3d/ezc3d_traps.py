@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 import struct
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -49,14 +49,16 @@ _TEXT = -1
 
 def sections(tmp: str, *, labels: Sequence[str], descriptions: Sequence[str], fps: float,
              frames: int, first_frame: int, screen: tuple[str, str],
-             angles: Sequence[str], events: Sequence[tuple[str, str, float]] = ()) -> bytes:
+             angles: Sequence[str], events: Sequence[tuple[str, str, float]] = (),
+             processing: Mapping[str, float] | None = None) -> bytes:
     """Header and parameter section for ``frames`` float frames, whole 512-byte blocks.
 
     ezc3d writes a one-frame file to ``tmp`` (scratch; the caller overwrites it);
     the bytes before its data block come back fixed for the real frame count.
     The data block is to follow at once: ``len(result)`` is its byte offset.
     """
-    c = _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, events)
+    c = _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, events,
+                   processing)
     try:
         c.write(tmp)
     except Exception as exc:  # ezc3d raises assorted C++-derived errors
@@ -67,7 +69,8 @@ def sections(tmp: str, *, labels: Sequence[str], descriptions: Sequence[str], fp
     return bytes(_fix(raw, s, frames, first_frame))
 
 
-def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, events=()):
+def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, events=(),
+               processing=None):
     import ezc3d
 
     points = len(labels)
@@ -102,6 +105,8 @@ def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, e
         put("EVENT", "LABELS", _TEXT, [label for _, label, _ in events])
         put("EVENT", "TIMES", _FLOAT, np.array([[0.0] * len(events),
                                                  [seconds for _, _, seconds in events]]))
+    for name, value in (processing or {}).items():  # as Nexus keeps a subject's values
+        put("PROCESSING", name, _FLOAT, np.array([value]))
     put("TRIAL", "ACTUAL_START_FIELD", _INT, np.array(_words(first_frame)))
     put("TRIAL", "ACTUAL_END_FIELD", _INT, np.array(_words(first_frame)))  # one frame
     return c

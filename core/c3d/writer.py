@@ -37,6 +37,7 @@ from .ezc3d_traps import HEADER_FRAME_LIMIT, padding, sections
 from .format import BLOCK, inspect_c3d
 
 MAX_LABEL = 16  # SPEC section 7; C3D readers commonly allow 16 (older ones 4)
+MAX_ANGLE_LABEL = 32  # Plug-in Gait's own angle labels run to 19 ("LFootProgressAngles")
 MAX_DESCRIPTION = 32  # the customary C3D limit for POINT:DESCRIPTIONS entries
 MAX_FRAMES = 2**24  # POINT:LONG_FRAMES is a 32-bit float: exact up to here
 MAX_POINTS = 32767  # POINT:USED is a signed 16-bit number
@@ -50,7 +51,9 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
               labels: Sequence[str] = LABELS, descriptions: Sequence[str] = DESCRIPTIONS, *,
               first_frame: int = 1, screen: tuple[str, str] = ("+X", "+Z"),
               angles: Mapping[str, np.ndarray] | None = None,
-              events: Sequence[tuple[str, str, float]] = ()) -> None:
+              events: Sequence[tuple[str, str, float]] = (),
+              angle_descriptions: Mapping[str, str] | None = None,
+              processing: Mapping[str, float] | None = None) -> None:
     """Write ``positions`` (frames, points, 3) in metres, NaN = invalid, as a C3D in mm.
 
     ``angles`` (label -> (frames, 3) degrees, NaN = invalid) follow the positions
@@ -60,6 +63,9 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
     Y_SCREEN (Mokka takes its ground plane from Y_SCREEN). ``events`` are
     ``(context, label, seconds)`` triples ("Left", "Foot Strike", 1.48) for the
     EVENT group, seconds counted from the capture's start as a recording has them.
+    ``angle_descriptions``: label -> the angle point's DESCRIPTION (where it
+    came from); ``processing``: name -> number for the PROCESSING group, where
+    Vicon keeps a subject's measurements (a calibration's static offsets).
 
     An invalid sample (any NaN coordinate) is stored as 0, 0, 0 with residual -1,
     the C3D convention every reader honours; valid samples get residual 0.
@@ -77,6 +83,11 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
     angle_labels, angle_values = _angles(angles, frames)
     _unique(labels + angle_labels)
     events = _events(events)
+    said = angle_descriptions or {}
+    angle_texts = [str(said.get(lab, "")) for lab in angle_labels]
+    for text in angle_texts:
+        _string("angle description", text, MAX_DESCRIPTION)
+    processing = _processing(processing)
     folder = os.path.dirname(target)
     try:
         fd, tmp = tempfile.mkstemp(prefix=".arms_", suffix=".tmp.c3d", dir=folder)
@@ -86,9 +97,9 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
                                  f"({exc.strerror or exc})") from None
     try:
         head = _sections(tmp, target, labels=labels + angle_labels,
-                         descriptions=descriptions + [""] * len(angle_labels), fps=fps,
+                         descriptions=descriptions + angle_texts, fps=fps,
                          frames=frames, first_frame=first_frame, screen=screen,
-                         angles=angle_labels, events=events)
+                         angles=angle_labels, events=events, processing=processing)
         with open(tmp, "wb") as fh:
             fh.write(head)
             _write_frames(fh, pos, angle_values)
@@ -271,6 +282,18 @@ def _events(events) -> list[tuple[str, str, float]]:
     return checked
 
 
+def _processing(values) -> dict[str, float]:
+    """PROCESSING entries: names of up to 32 characters, finite numbers."""
+    checked = {}
+    for name, value in (values or {}).items():
+        _string("PROCESSING name", name, 32)
+        if isinstance(value, bool) or not isinstance(value, int | float | np.floating) \
+                or not math.isfinite(value):
+            raise ArmsAnimationError(f"PROCESSING:{name} = {value!r} is not a finite number")
+        checked[name] = float(value)
+    return checked
+
+
 def _angles(angles, frames: int) -> tuple[list[str], list[np.ndarray]]:
     if angles is None:
         return [], []
@@ -280,7 +303,7 @@ def _angles(angles, frames: int) -> tuple[list[str], list[np.ndarray]]:
         raise ArmsAnimationError(f"{len(angles)} angles; POINT:ANGLES holds at most {MAX_ANGLES}")
     labels, values = [], []
     for label, value in angles.items():
-        _string("label", label, MAX_LABEL)
+        _string("label", label, MAX_ANGLE_LABEL)
         try:
             arr = np.asarray(value, dtype=np.float64)
         except (TypeError, ValueError):

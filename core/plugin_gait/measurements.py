@@ -135,12 +135,12 @@ def _checked(values: Mapping[str, float]) -> dict[str, float]:
         name = processing_name(str(key))
         if name.upper() not in known:
             raise ArmsAnimationError(f"subject measurement {key!r} is not one of: "
-                                     f"{', '.join(known_names())}", option="subject")
+                                     f"{', '.join(known_names())}", option="measurements")
         try:
             out[name] = float(value)
         except (TypeError, ValueError):
             raise ArmsAnimationError(f"subject measurement {key!r} is {value!r}, not a number",
-                                     option="subject") from None
+                                     option="measurements") from None
     return out
 
 

@@ -102,14 +102,20 @@ def trial_angles(recording: Recording, options: TrialOptions = TrialOptions()) -
                                  foot_flat=options.foot_flat)
     result = pig_angles(markers, measurements, PigOptions(up=up, static_trial=options.calibration,
                                                           foot_flat=options.foot_flat))
+    # the outputs left out are in ``left_out``; whoever writes them says so, once
     return TrialAngles(result.angles, result.left_out, measurements, offsets,
-                       tuple(warnings) + result.warnings)
+                       tuple(warnings) + measurements.warnings)
 
 
 def _static(static: Recording, options: TrialOptions, recording: Recording, markers,
-            up: str) -> StaticOffsets:
-    """The offsets of the standing trial ``static``, refused if it is another subject's."""
+            up: str) -> StaticOffsets | None:
+    """The offsets of the standing trial ``static``, refused if it is another subject's.
+
+    None where it has no Plug-in Gait feet or head to give them (another marker set).
+    """
     static_markers = recording_markers(static)
+    if not any(k.endswith(("TOE", "FHD")) for k in static_markers):
+        return None
     static_up = options.up or static.y_screen or "+Z"
     subject = subject_measurements(static, explicit=options.explicit,
                                    subject_file=options.subject_file)

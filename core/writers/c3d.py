@@ -12,20 +12,30 @@ import os
 import numpy as np
 
 from ..pipeline import Animation
+from ..plugin_gait.points import AnglePoints
 
 
 def write_animation(path: str | os.PathLike, animation: Animation, *,
-                    angles: bool = False) -> None:
-    """Write ``animation`` to ``path`` atomically; ``angles``: also LHipAngles ... (degrees)."""
+                    angles: bool | AnglePoints | None = False) -> None:
+    """Write ``animation`` to ``path`` atomically, with angle points (degrees) on request.
+
+    ``angles``: True for the tree's clinical angles (LHipAngles ...); the
+    ``AnglePoints`` a fit made (Plug-in Gait's from markers, each with its
+    DESCRIPTION, and any PROCESSING entries a calibration computed) to write those.
+    """
     from ..c3d.writer import write_c3d
 
     points = animation.positions
     if animation.valid is not None:
         points = np.where(animation.valid[..., None], points, np.nan)
-    clinical = None
-    if angles:
+    values, descriptions, processing = None, None, None
+    if isinstance(angles, AnglePoints):
+        values = angles.values if angles.values else None
+        descriptions, processing = angles.descriptions, angles.processing
+    elif angles:
         from ..angles import clinical_angles
 
-        clinical = clinical_angles(animation.articulations, up=animation.screen[1])
+        values = clinical_angles(animation.articulations, up=animation.screen[1])
     write_c3d(path, points, animation.fps, first_frame=animation.first_frame,
-              screen=animation.screen, angles=clinical, events=animation.events)
+              screen=animation.screen, angles=values, events=animation.events,
+              angle_descriptions=descriptions, processing=processing)
