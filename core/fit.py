@@ -25,17 +25,18 @@ from .filters import fill_gaps as _fill_gaps
 from .filters import lowpass as _lowpass
 from .fit_options import FitOptions
 from .fit_report import FitReport, OutOfRange, build_report
-from .joint_centres import joint_centres, unit
+from .marker_sets import JointCentres, joint_centres
 from .model import positions
 from .pipeline import Animation
-from .skeleton import CHILDREN, INDEX, LABELS, NODES
-from .subject import CLUSTERS, Subject, from_centres, spread, stature
+from .skeleton import CHILDREN, CLUSTERS, INDEX, LABELS, LIMBS, NODES, PARENTS
+from .subject import Subject, from_centres, spread, stature
+from .vectors import unit
+from .vertical import MODEL_SCREEN
+from .vertical import screen as screen_axes
 
 X, Y = np.eye(3)[0], np.eye(3)[1]
 STRAIGHT = np.radians(2.0)  # below this bend a limb's plane is undefined (SPEC 11: 2 deg best)
 BENT = np.radians(20.0)  # above it the hinge's side is plain: sets the twist's reference
-LIMBS = tuple((f"{s}_{a}", f"{s}_{b}", f"{s}_{c}") for s in ("left", "right")
-              for a, b, c in (("hip", "knee", "ankle"), ("shoulder", "elbow", "wrist")))
 _NEWTON = 12  # steps from the bound: quadratic convergence, round-off long before 12
 _STAND_IN = 0.01  # weight of the stand-in direction: it settles only what the points leave open
 LIMB_JOINTS = tuple(n for limb in LIMBS for n in limb)  # the 12 of the error targets
@@ -44,7 +45,7 @@ LIMB_JOINTS = tuple(n for limb in LIMBS for n in limb)  # the 12 of the error ta
 @dataclass(frozen=True)
 class FitResult:
     animation: Animation
-    centres: object  # JointCentres: the measured joint centres
+    centres: JointCentres  # the measured joint centres
     report: FitReport
     angles: object = None  # plugin_gait.AnglePoints: the angle points to write; None: none
 
@@ -71,7 +72,7 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
             f"the recording {recording.path} {centres.marker_set}: the offsets taken from it may "
             "not fit this recording")))
     result = fit_centres(centres, recording.rate, first_frame=recording.first_frame,
-                         screen=(recording.x_screen, centres.up or recording.y_screen),
+                         screen=screen_axes(recording.x_screen, centres.vertical),
                          name=recording.path, static=static_centres, options=options)
     result = replace(result, animation=replace(result.animation, events=recording.events()))
     if options.angles or options.calibration:
@@ -89,7 +90,7 @@ def _recording(source) -> Recording:
 
 
 def fit_centres(centres, rate: float, *, first_frame: int = 1,
-                screen: tuple[str, str] = ("+X", "+Z"), name: str = "recording", static=None,
+                screen: tuple[str, str] = MODEL_SCREEN, name: str = "recording", static=None,
                 options: FitOptions | None = None) -> FitResult:
     """The fit of measured ``JointCentres`` (``positions`` (frames, 15, 3) m, ``forward``);
     ``static``: the standing trial's, for the offsets."""
@@ -151,7 +152,7 @@ def closed_form(centres: np.ndarray, node_offsets: np.ndarray,
     turns = {"back": q_back, "neck": g_neck}
     places = {"back": root, "neck": neck_at}
     for joint, child, grand in LIMBS:
-        parent = "back" if joint.endswith("hip") else "neck"
+        parent = PARENTS[INDEX[joint]]
         at = places[parent] + quat.rotate(turns[parent], node_offsets[INDEX[joint]])
         art[:, INDEX[joint]], art[:, INDEX[child]] = limb(
             turns[parent], at, centres[:, INDEX[child]], centres[:, INDEX[grand]],
