@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .vectors import midpoint, unit
+from .vectors import cross, midpoint, unit
 
 # Davis et al. 1991's hip-regression angles (radians), as Plug-in Gait uses them.
 DAVIS_THETA = 0.5
@@ -36,7 +36,7 @@ def chord(a: np.ndarray, b: np.ndarray, c: np.ndarray, delta: float) -> np.ndarr
     a, b, c = (np.asarray(p, dtype=float) for p in (a, b, c))
     d = np.linalg.norm(b - c, axis=-1, keepdims=True)
     u = unit(b - c)
-    w = np.cross(unit(np.cross(a - c, b - c)), u)
+    w = cross(unit(cross(a - c, b - c)), u)
     with np.errstate(invalid="ignore", divide="ignore"):
         theta = np.arccos(delta / d)
     return c + delta * (np.cos(theta) * u + np.sin(theta) * w)
@@ -56,7 +56,7 @@ def pig_pelvis_frame(
     y = unit(lasi - rasi)
     back_to_front = origin - sacr
     x = unit(back_to_front - np.sum(back_to_front * y, axis=-1, keepdims=True) * y)
-    z = np.cross(x, y)
+    z = cross(x, y)
     return origin, x, y, z
 
 
@@ -153,8 +153,8 @@ def pig_thorax(
     clav, strn, c7, t10 = (np.asarray(p, dtype=float) for p in (clav, strn, c7, t10))
     z = unit(midpoint(strn, t10) - midpoint(clav, c7))
     x = unit(midpoint(clav, strn) - midpoint(c7, t10))
-    y = unit(np.cross(z, x))
-    x = unit(np.cross(y, z))
+    y = unit(cross(z, x))
+    x = unit(cross(y, z))
     return clav - marker_radius * x, x, y, z
 
 
@@ -167,7 +167,7 @@ def pig_shoulder(thorax_origin: np.ndarray, thorax_x: np.ndarray, sho: np.ndarra
     Plug-in Gait Reference Guide, clavicle / shoulder joint centre.
     """
     v = unit(np.asarray(sho, dtype=float) - thorax_origin)
-    normal = np.cross(v, thorax_x) if side == "right" else np.cross(thorax_x, v)
+    normal = cross(v, thorax_x) if side == "right" else cross(thorax_x, v)
     wand = thorax_origin + unit(normal)
     return chord(wand, thorax_origin, sho, shoulder_offset + marker_radius)
 
@@ -181,7 +181,7 @@ def pig_elbow(sjc: np.ndarray, elb: np.ndarray, wra: np.ndarray, wrb: np.ndarray
     """
     elb = np.asarray(elb, dtype=float)
     wri = midpoint(wra, wrb)
-    a = elb + 0.5 * unit(np.cross(unit(np.asarray(sjc) - elb), unit(wri - elb)))
+    a = elb + 0.5 * unit(cross(unit(np.asarray(sjc) - elb), unit(wri - elb)))
     delta = (elbow_width / 2.0 + marker_radius) * (1.0 if side == "left" else -1.0)
     return chord(a, sjc, elb, delta)
 
@@ -198,7 +198,7 @@ def pig_wrist(ejc: np.ndarray, wra: np.ndarray, wrb: np.ndarray, side: str, *,
     x = unit(wra - wrb)
     z = unit(np.asarray(ejc, dtype=float) - wri)
     sign = 1.0 if side == "right" else -1.0
-    return wri + sign * (wrist_width / 2.0 + marker_radius) * unit(np.cross(z, x))
+    return wri + sign * (wrist_width / 2.0 + marker_radius) * unit(cross(z, x))
 
 
 def rab_shoulder(acromion: np.ndarray, other_acromion: np.ndarray, up: np.ndarray) -> np.ndarray:

@@ -8,12 +8,32 @@ from __future__ import annotations
 import numpy as np
 
 
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a · b`` of 3-vectors along the last axis, written out per component.
+
+    numpy's general reductions (``norm``, ``cross``, ``einsum``) pay a large
+    overhead on such thin arrays; these forms are 2-4 times faster per call,
+    which counts with some hundred calls per frame (Plug-in Gait's angles).
+    """
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a × b`` of 3-vectors along the last axis (see :func:`dot` for why not ``np.cross``)."""
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    out = np.empty(a.shape)
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def unit(v: np.ndarray) -> np.ndarray:
     """``v / |v|`` along the last axis; NaN where ``v`` is zero or NaN."""
     v = np.asarray(v, dtype=float)
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    squared = dot(v, v) if v.shape[-1] == 3 else np.einsum("...i,...i->...", v, v)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(n > 0, v / n, np.nan)
+        return v / np.sqrt(squared)[..., None]
 
 
 def midpoint(a: np.ndarray, b: np.ndarray) -> np.ndarray:
