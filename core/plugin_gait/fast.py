@@ -20,7 +20,6 @@ def orthogonal(v: np.ndarray, to: np.ndarray) -> np.ndarray:
 
 def axes(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
     """The frame ``(..., 3, 3)`` whose columns are ``x``, ``y``, ``z``."""
-    x, y, z = np.broadcast_arrays(x, y, z)
-    out = np.empty(x.shape + (3,))
+    out = np.empty(np.broadcast_shapes(np.shape(x), np.shape(y), np.shape(z)) + (3,))
     out[..., 0], out[..., 1], out[..., 2] = x, y, z
     return out

@@ -63,12 +63,12 @@ def fitted_angles(recording: Recording, static: Recording | None, animation: Ani
     trial = trial_angles(recording, TrialOptions(
         explicit=_explicit(options), subject_file=subject, static=static,
         calibration=options.calibration, foot_flat=options.foot_flat, up=animation.screen[1]))
-    tree = None
-    if options.angles:
+    def tree() -> dict:
         from ..angles import clinical_angles
 
-        tree = clinical_angles(animation.articulations, up=animation.screen[1])
-    points, said = angle_points(trial, tree, options.calibration)
+        return clinical_angles(animation.articulations, up=animation.screen[1])
+
+    points, said = angle_points(trial, tree if options.angles else None, options.calibration)
     report = PluginGaitReport(
         measurements={m.name: MeasurementUsed(m.nexus_value, m.unit, m.source)
                       for m in trial.measurements.all()},

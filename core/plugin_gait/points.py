@@ -10,6 +10,7 @@ rest are left out, in one warning.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,9 +32,18 @@ class AnglePoints:
     processing: dict[str, float] = field(default_factory=dict)
 
 
-def angle_points(pig: TrialAngles | None, tree: dict[str, np.ndarray] | None,
+def angle_points(pig: TrialAngles | None,
+                 tree: Callable[[], dict[str, np.ndarray]] | None,
                  calibration: bool = False) -> tuple[AnglePoints, tuple[str, ...]]:
-    """The points to write and the warnings: one naming the tree's, one the left out."""
+    """The points to write and the warnings: one naming the tree's, one the left out.
+
+    ``tree`` makes the tree's angles, called only where markers leave an output out.
+    """
+    if tree is not None and (pig is None or len(pig.angles) < len(LABELS)):
+        tree_angles = tree()
+    else:
+        tree_angles = None
+    tree = tree_angles
     values: dict[str, np.ndarray] = {}
     descriptions: dict[str, str] = {}
     from_tree, left_out = [], []

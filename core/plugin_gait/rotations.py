@@ -71,8 +71,8 @@ def cardan(sequence: str, parent: np.ndarray, child: np.ndarray) -> Angles:
     """
     decompose = {"YXZ": _yxz, "XYZ": _xyz}[sequence]
     # frames last, each entry's row contiguous: the dot products run at memory speed
-    p = np.ascontiguousarray(np.moveaxis(parent, (-2, -1), (0, 1)))
-    c = np.ascontiguousarray(np.moveaxis(child, (-2, -1), (0, 1)))
+    p = np.ascontiguousarray(parent.transpose(1, 2, 0))  # (frames, 3, 3) -> (3, 3, frames)
+    c = np.ascontiguousarray(child.transpose(1, 2, 0))
     return decompose(lambda i, j: p[0, i] * c[0, j] + p[1, i] * c[1, j] + p[2, i] * c[2, j])
 
 
