@@ -1,12 +1,14 @@
-"""Plug-in Gait's 26 angle outputs for 100,000 frames: markers to angles, one call.
+"""Plug-in Gait's 26 angle outputs for 100,000 frames, and what they add to a fit.
 
 Run: ``python benchmarks/pig_angles_speed.py``. The Plug-in Gait motion trial
-(315 frames) tiled to 100,000 frames; the target is at most 1 s. Prints the
-wall-clock and CPU times (best of 5) and the verdict; no asserts.
+(315 frames) tiled to 100,000 frames; the target is at most 1 s. Then the
+trial read, fitted and written with and without the angles (target: at most
+1.3 times). Prints wall-clock and CPU times (best of 5) and the verdicts; no asserts.
 """
 
 from __future__ import annotations
 
+import tempfile
 import time
 from pathlib import Path
 
@@ -14,6 +16,8 @@ import numpy as np
 from timing import best, verdict
 
 from arms_animation.core.c3d import read_c3d
+from arms_animation.core.fit import fit
+from arms_animation.core.fit_options import FitOptions
 from arms_animation.core.plugin_gait import (
     PigOptions,
     pig_angles,
@@ -23,6 +27,14 @@ from arms_animation.core.plugin_gait import (
 
 TRIAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "PiG_Motion-FlatFoot-Full.c3d"
 TARGET = 1.0  # seconds for 100,000 frames
+FIT_RATIO = 1.3  # the whole fit with the angles, against the fit without them
+
+
+def fit_and_write(options: FitOptions, target: Path) -> None:
+    from arms_animation.core.writers.c3d import write_animation
+
+    result = fit(TRIAL, options)
+    write_animation(target, result.animation, angles=result.angles or options.angles)
 
 
 def main() -> None:
@@ -41,6 +53,14 @@ def main() -> None:
         if frames == 100_000:
             line += f"; target <= {TARGET:g} s: {verdict(wall <= TARGET)}"
         print(line)
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "fitted.c3d"
+        plain = best(lambda: fit_and_write(FitOptions(), out), 5, clock=time.process_time)
+        angles = best(lambda: fit_and_write(FitOptions(angles=True), out), 5,
+                      clock=time.process_time)
+    print(f"read + fit + write the trial: {plain * 1e3:.0f} ms CPU, with the angles "
+          f"{angles * 1e3:.0f} ms: {angles / plain:.2f}x; target <= {FIT_RATIO:g}x: "
+          f"{verdict(angles <= FIT_RATIO * plain)}")
 
 
 if __name__ == "__main__":

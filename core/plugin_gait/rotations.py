@@ -13,6 +13,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..vectors import dot
+
 
 def relative(parent: np.ndarray, child: np.ndarray) -> np.ndarray:
     """``parentᵀ · child``: the child's axes in the parent's coordinates, frame by frame."""
@@ -70,10 +72,9 @@ def cardan(sequence: str, parent: np.ndarray, child: np.ndarray) -> Angles:
     are computed (the whole product would cost more than the angles).
     """
     decompose = {"YXZ": _yxz, "XYZ": _xyz}[sequence]
-    # frames last, each entry's row contiguous: the dot products run at memory speed
-    p = np.ascontiguousarray(parent.transpose(1, 2, 0))  # (frames, 3, 3) -> (3, 3, frames)
-    c = np.ascontiguousarray(child.transpose(1, 2, 0))
-    return decompose(lambda i, j: p[0, i] * c[0, j] + p[1, i] * c[1, j] + p[2, i] * c[2, j])
+    # entry (i, j): the parent's axis i dotted with the child's axis j (a copy into a
+    # frames-last layout costs more than the strided reads it would save)
+    return decompose(lambda i, j: dot(parent[..., :, i], child[..., :, j]))
 
 
 SEQUENCES = ("YXZ", "XYZ")
