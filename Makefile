@@ -45,6 +45,7 @@ test-bpy42: $(VENV)-bpy42/.installed
 benchmark: $(VENV)/.installed
 	$(PY) benchmarks/core_speed.py
 	$(PY) benchmarks/joint_centres_speed.py
+	$(PY) benchmarks/pig_angles_speed.py
 	$(PY) benchmarks/blender_speed.py
 
 clean:
