@@ -140,3 +140,13 @@ def test_a_bad_subject_file_is_one_line_exit_2(tmp_path, capsys, text, words):
 def test_a_standing_trial_fitted_as_a_walk_gets_a_hint(tmp_path, capsys):
     assert main(["fit", str(STATIC), "-o", str(tmp_path / "s.c3d"), "--angles"]) == 0
     assert "looks like a standing trial" in capsys.readouterr().err
+
+
+def test_a_calibration_without_angles_writes_the_offsets_and_no_angle_points(tmp_path, capsys):
+    out = tmp_path / "s.c3d"
+    assert main(["fit", str(STATIC), "-o", str(out), "--calibration"]) == 0
+    c = ezc3d.c3d(str(out))
+    assert "ANGLES" not in c["parameters"]["POINT"]
+    assert float(c["parameters"]["PROCESSING"]["HeadOffset"]["value"][0]) == pytest.approx(
+        0.353677, abs=1e-5)
+    assert "static offsets (rad, written to PROCESSING)" in capsys.readouterr().out

@@ -79,4 +79,6 @@ def fitted_angles(recording: Recording, static: Recording | None, animation: Ani
     # a recording without Plug-in Gait's markers needs none of its measurements: no word of them
     uses_markers = bool(trial.angles) or options.calibration
     warnings = (trial.warnings if uses_markers else ()) + (said if options.angles else ())
+    if not options.angles:  # a calibration alone: its offsets, no angle points
+        points = AnglePoints({}, {}, points.processing)
     return (points if options.angles or options.calibration else None), report, warnings
