@@ -150,3 +150,13 @@ def test_a_calibration_without_angles_writes_the_offsets_and_no_angle_points(tmp
     assert float(c["parameters"]["PROCESSING"]["HeadOffset"]["value"][0]) == pytest.approx(
         0.353677, abs=1e-5)
     assert "static offsets (rad, written to PROCESSING)" in capsys.readouterr().out
+
+
+def test_a_mapping_files_subject_table_is_an_explicit_source(tmp_path):
+    mapping, out, report = tmp_path / "lab.toml", tmp_path / "m.c3d", tmp_path / "m.json"
+    mapping.write_text('up = "+Z"\n[subject]\nLeftKneeWidth = 105\n')
+    assert main(["fit", str(MOTION), "-o", str(out), "--markers", str(mapping), "--angles",
+                 "--report", str(report)]) == 0
+    used = json.loads(report.read_text())["plugin_gait"]["measurements"]
+    assert used["LKneeWidth"] == {"value": 105.0, "unit": "mm", "source": "explicit values"}
+    assert worst_against(MOTION, angles_in(out)[0]) < 0.001
