@@ -47,6 +47,7 @@ benchmark: $(VENV)/.installed
 	$(PY) benchmarks/joint_centres_speed.py
 	$(PY) benchmarks/pig_angles_speed.py
 	$(PY) benchmarks/blender_speed.py
+	$(PY) benchmarks/refine_cost.py
 
 clean:
 	rm -rf $(OUT) build dist wheels

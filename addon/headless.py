@@ -48,7 +48,7 @@ def run_plan(plan: RenderPlan, say: Callable[[str], None] = lambda line: None) -
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     scene.render.resolution_x, scene.render.resolution_y = plan.resolution
-    create_model(scene, animation.stature)
+    create_model(scene, animation.stature, animation.offsets)
     apply_animation(scene, animation)  # the one the checks already built
     configure(scene, plan.engine, plan.resolution)
     reframe(scene, plan.view)
