@@ -76,7 +76,7 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
                          name=recording.path, static=static_centres, options=options)
     result = replace(result, animation=replace(result.animation, events=recording.events()))
     if options.angles or options.calibration:
-        from .plugin_gait.fitted import fitted_angles
+        from .plugin_gait.fit_angles import fitted_angles
 
         points, pig, said = fitted_angles(recording, static, result.animation, options)
         report = replace(result.report, plugin_gait=pig,

@@ -63,7 +63,8 @@ class FitReport:
     filled_samples: int  # joint-centre samples the gap fill interpolated
     options: FitOptions
     warnings: tuple[str, ...]
-    plugin_gait: object = None  # plugin_gait.fitted.PluginGaitReport, with angles or a calibration
+    # plugin_gait.fit_angles.PluginGaitReport: with the angles or a calibration; else None
+    plugin_gait: object = None
 
     def to_dict(self) -> dict:
         """Plain JSON values: nested reports as objects, NaN (nothing measured) as None."""
