@@ -27,6 +27,18 @@ def add(commands) -> None:
                    help="the C3D recording (with --output-dir: files, directories, globs)")
     p.add_argument("--output", "-o", metavar="FITTED.c3d",
                    help="the fitted C3D file: our 15 joints in the recording's lab frame")
+    add_options(p)
+    p.add_argument("--report", metavar="REPORT.json", help="also write the report as JSON")
+    p.add_argument("--angles", action="store_true",
+                   help="also write the joint angles into the fitted C3D: Plug-in Gait's 26 "
+                   "where its markers allow (docs/plug-in-gait.md)")
+    fit_extras.add_arguments(p)
+    batch.add_arguments(p)
+    p.set_defaults(run=run)
+
+
+def add_options(p) -> None:
+    """The fit's own options, shared by every command that fits (fit, view, export)."""
     p.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml",
                    help="which markers make the joint centres: auto (from the labels), a "
                    f"marker set ({', '.join(MARKER_SETS)}), or a mapping file "
@@ -35,7 +47,6 @@ def add(commands) -> None:
                    help="take the subject's offsets from this standing trial of the subject")
     p.add_argument("--marker-diameter", type=_millimetres, metavar="MM",
                    help="marker diameter in mm (default: the file's PROCESSING value)")
-    p.add_argument("--report", metavar="REPORT.json", help="also write the report as JSON")
     p.add_argument("--refine", action="store_true",
                    help="refine the closed form by least squares (slower, a little closer)")
     p.add_argument("--fill-gaps", type=int, default=0, metavar="N",
@@ -45,9 +56,6 @@ def add(commands) -> None:
                    "(6 is a usual choice for walking)")
     p.add_argument("--clamp", action="store_true",
                    help="limit articulations to the anatomical ranges (reported either way)")
-    p.add_argument("--angles", action="store_true",
-                   help="also write the joint angles into the fitted C3D: Plug-in Gait's 26 "
-                   "where its markers allow (docs/plug-in-gait.md)")
     p.add_argument("--subject", metavar="FILE.vsk",
                    help="the subject's measurements from a Vicon subject file")
     p.add_argument("--measurements", type=_measurements, metavar="NAME=VALUE,...",
@@ -59,9 +67,6 @@ def add(commands) -> None:
     p.add_argument("--foot-flat", action="store_true",
                    help="the subject's foot-flat option, where static offsets are computed "
                    "(with --calibration or --static)")
-    fit_extras.add_arguments(p)
-    batch.add_arguments(p)
-    p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int | None:
