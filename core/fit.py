@@ -47,6 +47,7 @@ class FitResult:
     animation: Animation
     centres: JointCentres  # the measured joint centres
     report: FitReport
+    angles: object = None  # plugin_gait.AnglePoints: the angle points to write; None: none
 
     @property
     def warnings(self) -> tuple[str, ...]:
@@ -73,7 +74,15 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
     result = fit_centres(centres, recording.rate, first_frame=recording.first_frame,
                          screen=screen_axes(recording.x_screen, centres.vertical),
                          name=recording.path, static=static_centres, options=options)
-    return replace(result, animation=replace(result.animation, events=recording.events()))
+    result = replace(result, animation=replace(result.animation, events=recording.events()))
+    if options.angles or options.calibration:
+        from .plugin_gait.fit_angles import fitted_angles
+
+        points, pig, said = fitted_angles(recording, static, result.animation, options)
+        report = replace(result.report, plugin_gait=pig,
+                         warnings=(*result.report.warnings, *said))
+        result = replace(result, report=report, angles=points)
+    return result
 
 
 def _recording(source) -> Recording:
