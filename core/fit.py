@@ -139,8 +139,13 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
 
 
 def closed_form(centres: np.ndarray, node_offsets: np.ndarray,
-                forward: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Articulations ``(frames, 15, 4)`` (NaN where unknown) and the root ``(frames, 3)``."""
+                forward: np.ndarray | None = None,
+                exact: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Articulations ``(frames, 15, 4)`` (NaN where unknown) and the root ``(frames, 3)``.
+
+    ``exact``: the centres carry no noise (a fitted file of ours read back), so each
+    frame's own limb plane is kept wherever it is defined, and positions come back exactly.
+    """
     frames = len(centres)
     art = quat.identity((frames, len(NODES)))
     back = [INDEX[n] for n in ("back", *CLUSTERS["back"])]
@@ -156,7 +161,7 @@ def closed_form(centres: np.ndarray, node_offsets: np.ndarray,
         at = places[parent] + quat.rotate(turns[parent], node_offsets[INDEX[joint]])
         art[:, INDEX[joint]], art[:, INDEX[child]] = limb(
             turns[parent], at, centres[:, INDEX[child]], centres[:, INDEX[grand]],
-            node_offsets[INDEX[child]], node_offsets[INDEX[grand]], _hinge_sign(child))
+            node_offsets[INDEX[child]], node_offsets[INDEX[grand]], _hinge_sign(child), exact)
     return art, root
 
 
@@ -272,9 +277,11 @@ def _neck_cluster(centres, node_offsets, q_back, neck_at, forward) -> np.ndarray
 TWIST_WINDOW = 3  # frames: the Gaussian's sigma over which a limb's twist is averaged
 TWIST_SUPPORT = np.sin(np.radians(4.0)) ** 2  # a neighbourhood bent less is interpolated
 SURE = np.radians(12.0)  # bent this much, a limb's own plane holds against a few mm of noise
+# Centres without noise (float32 millimetres of a file of ours) define the plane from here on.
+EXACT_STRAIGHT = np.radians(0.01)
 
 
-def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign):
+def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign, exact=False):
     """A ball joint (hip, shoulder) and its hinge (knee, elbow), every frame at once.
 
     The swing aims the segment from the fitted ``joint`` at the measured
@@ -288,7 +295,8 @@ def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign):
     the hinge forward (``sign``) is taken where the limb is clearly bent,
     elsewhere the one nearer to the last clearly bent frame's: so a knee
     straightened a few degrees past zero reads as negative flexion, not as a
-    half-turn of the hip.
+    half-turn of the hip. ``exact`` (noise-free centres): the frame's own plane wherever
+    it is defined at all (``EXACT_STRAIGHT``), carried from the previous such frame below.
     """
     rest, rest2 = unit(child_offset), unit(grand_offset)
     inverse = quat.conjugate(parent_turn)
@@ -305,7 +313,9 @@ def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign):
         bent = bend >= BENT
     reference = carry(twist, bent)
     flip = np.abs(np.angle(np.exp(1j * (twist - reference)))) > np.pi / 2
-    twist = steady_twist(np.where(flip, twist + np.pi, twist), bend)
+    twist = np.where(flip, twist + np.pi, twist)
+    with np.errstate(invalid="ignore"):
+        twist = carry(twist, bend >= EXACT_STRAIGHT) if exact else steady_twist(twist, bend)
     q = quat.multiply(quat.from_axis_angle(aim, twist), swing)
     local = quat.rotate(quat.conjugate(q), onward)
     flexion = np.arctan2(local @ np.cross(X, rest2), local @ rest2)

@@ -51,7 +51,7 @@ def from_recording(recording: Recording) -> motions.Motion:
     centres = np.stack([recording.point(label) for label in LABELS], axis=1)
     subject = from_centres(centres)
     with np.errstate(invalid="ignore", divide="ignore"):  # a gap is NaN, left out below
-        articulations, root = closed_form(centres, subject.offsets)
+        articulations, root = closed_form(centres, subject.offsets, exact=True)
     known = np.isfinite(root).all(axis=1)
     if not known.any():
         raise ArmsAnimationError(f"{where}: no frame has the trunk's joint centres (BACK, LHJC, "
