@@ -159,8 +159,10 @@ def functional_centre(parent_markers: np.ndarray, child_markers: np.ndarray, *,
         child_markers).all(axis=2).any(axis=1)
     left_out = int(np.count_nonzero(either & ~both))
     if left_out:
-        warnings.append(f"{name}: {left_out} frames left out of the functional fit (a cluster"
-                        " had fewer than three markers in them)")
+        why = ("a cluster had fewer than three markers" if rigid_child else
+               "the parent cluster had fewer than three markers, or the child none")
+        warnings.append(f"{name}: {left_out} frames left out of the functional fit ({why}"
+                        " in them)")
     frames = len(parent_markers)
     nan3 = np.full(3, np.nan)
     in_parent = in_child = nan3
@@ -222,7 +224,7 @@ def _sphere(parent: ClusterPose, child_markers: np.ndarray, rows: np.ndarray) ->
     |p - c|^2 = r^2 per marker is 2 p.c + k_m = |p|^2 with k_m = r_m^2 - |c|^2.
     Each marker's points are centred on their mean first, which removes k_m.
     """
-    local = parent.to_local(child_markers[rows])  # (frames, m, 3)
+    local = parent.to_local(child_markers)[rows]  # (frames, m, 3)
     lhs, rhs = [], []
     for m in range(local.shape[1]):
         p = local[:, m]
@@ -248,7 +250,7 @@ def _swing_ranges(parent: ClusterPose, child_markers: np.ndarray, centre: np.nda
     centre, seen from the parent, about the two principal axes of its swing (twist unseen)."""
     if not np.isfinite(centre).all():
         return (0.0, 0.0, 0.0)
-    local = parent.to_local(child_markers[rows])
+    local = parent.to_local(child_markers)[rows]
     with np.errstate(invalid="ignore"):
         pointing = np.nanmean(local, axis=1) - centre
         pointing = pointing / np.linalg.norm(pointing, axis=1, keepdims=True)

@@ -26,8 +26,6 @@ from .skeleton import INDEX, LABELS
 
 Find = Callable[[str], "tuple[np.ndarray, str] | None"]  # a marker role -> (points, label)
 
-HIPS = ("regression", "functional")
-
 
 @dataclass(frozen=True)
 class ClusterJoint:

@@ -16,6 +16,7 @@ from .rules import RULES
 from .skeleton import INDEX, LABELS, NODES
 
 UPS = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
+HIPS = ("regression", "functional")  # how the hip centres are made (functional_joints)
 
 
 @dataclass(frozen=True)
@@ -26,6 +27,8 @@ class Mapping:
     name: str
     nodes: dict[str, tuple] = field(default_factory=dict)
     up: str | None = None
+    hips: str | None = None  # "functional" or "regression"; None: the fit's own choice
+    base: str | None = None  # ``set = ...``: the known set for the nodes the file leaves out
 
 
 def load_mapping(path: str | Path) -> Mapping:
@@ -56,8 +59,16 @@ def load_mapping(path: str | Path) -> Mapping:
         raise ArmsAnimationError(f"{where}: up = {up!r} must be one of +X -X +Y -Y +Z -Z"
                                  " (the lab's vertical)", option="markers")
     nodes = data.get("nodes")
-    if up is not None and nodes is None and isinstance(name, str):
-        return Mapping(name, {}, up.strip().upper())
+    hips, base = data.get("hips"), data.get("set")
+    if hips is not None and hips not in HIPS:
+        raise ArmsAnimationError(f"{where}: hips = {hips!r} must be one of {', '.join(HIPS)}",
+                                 option="markers")
+    if base is not None and not isinstance(base, str):
+        raise ArmsAnimationError(f"{where}: set = {base!r} must be a marker set's name",
+                                 option="markers")
+    up = None if up is None else up.strip().upper()
+    if nodes is None and isinstance(name, str) and (up or hips or base):
+        return Mapping(name, {}, up, hips, base)
     if not isinstance(name, str) or not isinstance(nodes, dict) or not nodes:
         raise ArmsAnimationError(f"{where}: a mapping file needs a [nodes] table, or an"
                                  " up = \"+Y\" ... alone (and optionally a name string)",
@@ -88,4 +99,8 @@ def load_mapping(path: str | Path) -> Mapping:
                                      " labels in a list", option="markers")
         inputs = ["@" + by_label.get(i[1:], i[1:]) if i.startswith("@") else i for i in inputs]
         table[node] = ((name, rule, tuple(inputs), bool(entry.get("approximate", False))),)
-    return Mapping(name, table, None if up is None else up.strip().upper())
+        if hips == "functional" and node.endswith("_hip"):
+            raise ArmsAnimationError(f"{where}: hips = \"functional\" contradicts nodes.{key}"
+                                     f" (rule {rule}): measure the hips or give their rule,"
+                                     " not both", option="markers")
+    return Mapping(name, table, up, hips, base)

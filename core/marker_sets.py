@@ -20,8 +20,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import ArmsAnimationError
+from .isb_labels import ARM, unsided_arm
 from .joint_centres import thorax_forward
-from .mapping import load_mapping
+from .mapping import HIPS, load_mapping
 from .rules import RULES
 from .skeleton import INDEX, LABELS, NODES
 from .vectors import median_distance, midpoint
@@ -66,8 +67,17 @@ MARKER_SETS: dict[str, MarkerSet] = {s.name: s for s in (
     MarkerSet("lateral", "Single lateral",
               "Single lateral markers (approximate centres)",
               "lateral markers (LKNE LANK LSHO LELB LWRI)", "single marker {0}"),
+    MarkerSet("bts", "BTS / Davis",
+              "Davis 1991's protocol as BTS labels it (Y-up lab)",
+              "BTS/Davis markers (c7 sacrum r asis l asis r knee 1 r should)",
+              "single marker {0}"),
+    MarkerSet("motive", "OptiTrack Motive",
+              "OptiTrack Motive's baseline clusters (functional hips and shoulders)",
+              "OptiTrack/Motive baseline (Skeleton_Hip1-4 Chest1-3 LThigh1-2 LShin1-2 LUArm1-2"
+              " LHand1-3 ...)", "single marker {0}"),
 )}
 MIDLINE = "midline"  # the candidates every limb set shares (back, neck, head)
+_FINISHED = ("joint-centres", "pig-outputs")  # sets that read joint centres, not markers
 
 
 @dataclass(frozen=True)
@@ -91,28 +101,31 @@ class JointCentres:
 
 _SIDES = (("left", "L", "R"), ("right", "R", "L"))
 _UNIQUE_SUFFIX = re.compile(r"[\s_#.(\-]+\d+\)?$")
+_MOTIVE_NAME = re.compile(
+    r"^.+_((?:HIP|CHEST|HEAD|[LR](?:SHOULDER|UARM|FARM|HAND|THIGH|SHIN|FOOT|TOE))\d+)$")
 
 # Role -> the labels it goes by, tried in order ("{S}" = L or R). "X[medial]" is a point
 # labelled X whose DESCRIPTIONS entry says "medial" (Motion Analysis's Gait.c3d).
 _ALIAS_TEMPLATES: dict[str, tuple[str, ...]] = {
-    "{S}ASI": ("{S}ASI", "{S}_IAS", "{S}ASIS"),
-    "{S}PSI": ("{S}PSI", "{S}_IPS", "{S}PSIS"),
+    "{S}ASI": ("{S}ASI", "{S}_IAS", "{S}ASIS", "ASIS{S}"),
+    "{S}PSI": ("{S}PSI", "{S}_IPS", "{S}PSIS", "PSIS{S}"),
     "SACR": ("SACR", "VSAC", "SACRUM", "LPSI+RPSI"),
     "C7": ("C7", "CV7"),
     "T10": ("T10", "TV10", "TV8", "T8"),
-    "CLAV": ("CLAV", "IJ", "SNJ"),
-    "STRN": ("STRN", "PX", "SXS"),
+    "CLAV": ("CLAV", "IJ", "SNJ", "STER"),
+    "STRN": ("STRN", "PX", "SXS", "XIPH"),
     "{S}FHD": ("{S}FHD", "{S}_HDF"),
     "{S}BHD": ("{S}BHD", "{S}_HDB"),
     "{S}KNE": ("{S}KNE", "{S}_FLE", "{S}LFC", "{S}LEK"),
     "{S}KNM": ("{S}KNM", "{S}_FME", "{S}MFC", "{S}MEK", "{S}MKN", "{S}KNE[medial]"),
     "{S}ANK": ("{S}ANK", "{S}_FAL", "{S}LMA", "{S}LMAL", "{S}LM"),
     "{S}MED": ("{S}MED", "{S}_TAM", "{S}MMA", "{S}MMAL", "{S}MM", "{S}ANK[medial]"),
-    "{S}SAJ": ("{S}_SAJ",),
-    "{S}ELB": ("{S}ELB", "{S}_HLE", "{S}LEE", "{S}LEL"),
-    "{S}ELM": ("{S}_HME", "{S}MELB", "{S}MEE", "{S}MEL", "{S}ELB[medial]"),
-    "{S}RSP": ("{S}_RSP",),
-    "{S}USP": ("{S}_UHE", "{S}_USP"),
+    "{S}SAJ": ("{S}_SAJ", "{S}_ACRO_TIP", "{S}ACRO_TIP", "ACRO_TIP_{S}"),
+    "{S}ELB": ("{S}ELB", "{S}_HLE", "{S}LEE", "{S}LEL", "{S}_EPICL", "{S}EPICL", "EPICL_{S}"),
+    "{S}ELM": ("{S}_HME", "{S}MELB", "{S}MEE", "{S}MEL", "{S}ELB[medial]", "{S}_EPICM",
+               "{S}EPICM", "EPICM_{S}"),
+    "{S}RSP": ("{S}_RSP", "{S}_STYLR", "{S}STYLR", "STYLR_{S}"),
+    "{S}USP": ("{S}_UHE", "{S}_USP", "{S}_STYLU", "{S}STYLU", "STYLU_{S}"),
 }
 ALIASES: dict[str, tuple[str, ...]] = {
     key.format(S=s): tuple(v.format(S=s) for v in values)
@@ -121,6 +134,8 @@ ALIASES: dict[str, tuple[str, ...]] = {
 
 _PELVIS = ("LASI", "RASI", "SACR")
 _THORAX = ("CLAV", "STRN", "C7", "T10")
+_BTS_PELVIS = ("L ASIS", "R ASIS", "SACRUM")  # BTS's labels, lower case in its files
+_MOTIVE_PELVIS = ("HIP1", "HIP2", "HIP3+HIP4")  # front left, front right, the back pair
 
 # Limb joint -> candidates, best first. "{side}" = left or right; "{O}" = the other side.
 _LIMB_TEMPLATES: dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]] = {
@@ -130,6 +145,8 @@ _LIMB_TEMPLATES: dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]] =
         ("plug-in-gait", "davis_hip", _PELVIS, False),
         ("midpoints", "harrington_hip", _PELVIS, False),
         ("lateral", "harrington_hip", _PELVIS, False),
+        ("bts", "harrington_hip", _BTS_PELVIS, False),
+        ("motive", "harrington_hip", _MOTIVE_PELVIS, True),
     ),
     "knee": (
         ("joint-centres", "marker", ("{S}KJC",), False),
@@ -137,6 +154,8 @@ _LIMB_TEMPLATES: dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]] =
         ("plug-in-gait", "pig_knee", ("{S}THI", "@{side}_hip", "{S}KNE"), False),
         ("midpoints", "midpoint", ("{S}KNE", "{S}KNM"), False),
         ("lateral", "marker", ("{S}KNE",), True),
+        ("bts", "marker", ("{S} KNEE 1",), True),
+        ("motive", "marker", ("{S}THIGH2",), True),
     ),
     "ankle": (
         ("joint-centres", "marker", ("{S}AJC",), False),
@@ -144,6 +163,7 @@ _LIMB_TEMPLATES: dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]] =
         ("plug-in-gait", "pig_ankle", ("{S}TIB", "@{side}_knee", "{S}ANK"), False),
         ("midpoints", "midpoint", ("{S}ANK", "{S}MED"), False),
         ("lateral", "marker", ("{S}ANK",), True),
+        ("motive", "marker", ("{S}SHIN2",), True),
     ),
     "shoulder": (
         ("joint-centres", "marker", ("{S}SJC",), False),
@@ -153,6 +173,9 @@ _LIMB_TEMPLATES: dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]] =
         ("midpoints", "rab_shoulder", ("{S}SAJ", "{O}SAJ", *_THORAX), True),
         ("lateral", "marker", ("{S}SHO",), True),
         ("lateral", "marker", ("{S}SAJ",), True),
+        ("bts", "rab_trunk_shoulder", ("{S} SHOULD", "{O} SHOULD", "SACRUM", "C7"), True),
+        ("motive", "rab_trunk_shoulder", ("{S}SHOULDER2", "{O}SHOULDER2", "HIP3+HIP4",
+                                          "CHEST1"), True),
     ),
     "elbow": (
         ("joint-centres", "marker", ("{S}EJC",), False),
@@ -160,6 +183,7 @@ _LIMB_TEMPLATES: dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]] =
         ("plug-in-gait", "pig_elbow", ("@{side}_shoulder", "{S}ELB", "{S}WRA", "{S}WRB"), False),
         ("midpoints", "midpoint", ("{S}ELB", "{S}ELM"), False),
         ("lateral", "marker", ("{S}ELB",), True),
+        ("motive", "marker", ("{S}UARM2",), True),
     ),
     "wrist": (
         ("joint-centres", "marker", ("{S}WJC",), False),
@@ -168,6 +192,7 @@ _LIMB_TEMPLATES: dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]] =
         ("midpoints", "midpoint", ("{S}RSP", "{S}USP"), False),
         ("lateral", "marker", ("{S}WRI",), True),
         ("lateral", "midpoint", ("{S}WRA", "{S}WRB"), True),
+        ("motive", "midpoint", ("{S}HAND1", "{S}HAND2"), False),
     ),
 }
 
@@ -176,6 +201,8 @@ _MIDLINE: dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]] = {
     "back": (
         ("joint-centres", "marker", ("BACK",), False),
         ("midline", "pelvis_back", _PELVIS, False),
+        ("bts", "pelvis_back", _BTS_PELVIS, False),
+        ("motive", "pelvis_back", _MOTIVE_PELVIS, False),
     ),
     "neck": (
         ("joint-centres", "marker", ("NECK",), False),
@@ -185,6 +212,7 @@ _MIDLINE: dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]] = {
         ("joint-centres", "marker", ("HEAD",), False),
         ("midline", "mean", ("LFHD", "RFHD", "LBHD", "RBHD"), False),
         ("midline", "marker", ("HEDO",), False),
+        ("motive", "mean", ("HEAD1", "HEAD2", "HEAD3"), True),
     ),
 }
 
@@ -241,8 +269,31 @@ class _Markers:
             self.entries.append(entry)
             # A duplicate the reader made unique (RKNE_2) still answers to RKNE.
             stripped = _UNIQUE_SUFFIX.sub("", entry[0])
-            for key in {entry[0], stripped}:
+            # OptiTrack/Motive: "Skeleton_LThigh1" answers to LTHIGH1, whatever the prefix.
+            segment = _MOTIVE_NAME.match(entry[0])
+            for key in {entry[0], stripped, *(segment.groups() if segment else ())}:
                 self.by_key.setdefault(key, []).append(entry)
+        self._side_unsided_arm(warnings)
+
+    def _side_unsided_arm(self, warnings: list[str]) -> None:
+        """A one-arm ISB session's landmarks (EPICl, STYLr ... with no side) answer to the side
+        of the iliac spine their acromion is nearer to."""
+        unsided = [key for key in ARM if key in self.by_key]
+        if not unsided:
+            return
+        points = {key: self.recording.points[:, self.by_key[key][0][3]]
+                  for key in (*unsided, "ASISL", "ASISR") if key in self.by_key}
+        side = unsided_arm(points)
+        if side is None:
+            warnings.append(f"{' '.join(self.by_key[k][0][1] for k in unsided)}: no side in"
+                            " the labels and none from the markers (ACRO_tip, ASISl, ASISr):"
+                            " not used")
+            return
+        for key in unsided:
+            self.by_key.setdefault(f"{side}_{key}", []).extend(self.by_key[key])
+        warnings.append(f"{' '.join(self.by_key[k][0][1] for k in unsided)}: no side in the"
+                        f" labels: read as the {'left' if side == 'L' else 'right'} arm (the"
+                        " acromion is nearer that side's iliac spine)")
 
     def _lookup(self, name: str) -> tuple[int, str] | None:
         medial = name.endswith("[medial]")
@@ -413,12 +464,18 @@ def _node_label(name: str) -> str:
 
 
 def joint_centres(recording: Recording, markers: str = "auto",
-                  marker_diameter: float | None = None) -> JointCentres:
+                  marker_diameter: float | None = None, *, hips: str | None = None,
+                  functional_trial: Recording | None = None) -> JointCentres:
     """The 15 joint centres of ``recording`` by the best rule its markers allow, per node.
 
     ``markers`` is "auto", one of :data:`MARKER_SETS`, or the path of a TOML
     mapping file; ``marker_diameter`` (metres, like every length in the core)
-    overrides the file's. See ``docs/marker-sets.md``.
+    overrides the file's. ``hips`` "functional" measures the hips from the
+    pelvis and thigh markers' motion (``functional_joints``), over
+    ``functional_trial`` where given, else over the recording; "regression"
+    (or None: the mapping file's choice, else regression) keeps the set's rules.
+    OptiTrack/Motive's clusters take the functional hips and shoulders
+    wherever their motion allows. See ``docs/marker-sets.md``.
     """
     if marker_diameter is not None and not 0 < marker_diameter < 0.1:
         raise ArmsAnimationError(f"marker diameter {marker_diameter * 1000:g} mm is not a"
@@ -431,23 +488,34 @@ def joint_centres(recording: Recording, markers: str = "auto",
             raise ArmsAnimationError(
                 f"unknown marker set {markers!r}: give auto, {', '.join(MARKER_SETS)}"
                 " or a mapping file ending in .toml", option="markers")
-        mapping = load_mapping(markers)
+        mapping = _checked(load_mapping(markers), markers, hips)
         if mapping.nodes:
+            keep = (MIDLINE,) if mapping.base is None else (mapping.base, MIDLINE)
             table = {node: mapping.nodes.get(node, tuple(c for c in CANDIDATES[node]
-                                                         if c[0] == MIDLINE))
+                                                         if c[0] in keep))
                      for node in NODES}
+    named = markers if markers in MARKER_SETS else (
+        mapping.base if mapping is not None and not mapping.nodes else None)
     set_name = mapping.name if mapping and mapping.nodes else None
-    forced = markers != "auto" and (mapping is None or bool(mapping.nodes))
+    forced = markers != "auto" and (mapping is None or bool(mapping.nodes)
+                                    or mapping.base is not None)
     measures = Measurements(recording, found, marker_diameter, forced=forced, warnings=warnings)
     frames = recording.points.shape[0]
     positions = np.full((frames, len(NODES), 3), np.nan)
     rules: dict[str, str] = {}
     approximate: set[str] = set()
     chosen_sets: list[str] = []
+    if hips is None and mapping is not None:
+        hips = mapping.hips
+    for measured in _functional(found, named or markers, hips, functional_trial, warnings):
+        positions[:, INDEX[measured.node]] = measured.centre
+        rules[measured.node] = measured.rule
     for node in _ORDER:
+        if node in rules:  # measured by the functional method
+            continue
         candidates = table[node]
-        if markers in MARKER_SETS:
-            keep = (markers,) if markers == "joint-centres" else (markers, MIDLINE)
+        if named is not None:
+            keep = (named,) if named == "joint-centres" else (named, MIDLINE)
             candidates = tuple(c for c in candidates if c[0] in keep)
         made = _first_usable(node, candidates, found, measures, positions, rules, approximate,
                              mapping_name=set_name)
@@ -484,6 +552,47 @@ def joint_centres(recording: Recording, markers: str = "auto",
     return JointCentres(positions=positions, rules=rules, approximate=frozenset(approximate),
                         marker_set=marker_set, forward=_forward(found), warnings=tuple(warnings),
                         up=up)
+
+
+def _checked(mapping, path: str, hips: str | None):
+    """A mapping file whose ``set`` is known and does not contradict its other choices."""
+    if mapping.base is None:
+        return mapping
+    if mapping.base not in MARKER_SETS:
+        raise ArmsAnimationError(f"{path}: set = {mapping.base!r} is not a known marker set"
+                                 f" (one of {', '.join(MARKER_SETS)})", option="markers")
+    if (hips or mapping.hips) == "functional" and mapping.base in _FINISHED:
+        raise ArmsAnimationError(f"{path}: set = {mapping.base!r} contradicts hips ="
+                                 " \"functional\": that set reads finished joint centres, no"
+                                 " markers whose motion could measure a hip", option="markers")
+    return mapping
+
+
+def _functional(found: _Markers, markers: str, hips: str, trial: Recording | None,
+                warnings: list[str]) -> list:
+    """The joint centres the functional method measures: the hips where asked; a Motive
+    set's hips and shoulders (its clusters are what it has) unless regression is asked."""
+    if hips is not None and hips not in HIPS:
+        raise ArmsAnimationError(f"hip centres {hips!r}: give one of {', '.join(HIPS)}",
+                                 option="hips")
+    motive = markers in ("auto", "motive") and found.find("HIP1") is not None
+    joints = ("hip", "shoulder") if motive and hips != "regression" else ("hip",)
+    if hips != "functional" and not (motive and hips is None):
+        if trial is not None:
+            raise ArmsAnimationError("a functional trial is given but the hip centres are not"
+                                     " functional: add hips = functional", option="hips")
+        return []
+    from .functional_joints import measure
+
+    trial_find = None
+    if trial is not None:
+        trial_find = _Markers(trial, warnings).find
+    measured, said = measure(found.find, joints, trial=trial_find)
+    warnings += said
+    if hips == "functional" and not any(m.node.endswith("_hip") for m in measured):
+        warnings.append("no functional hip centre could be made (see the warnings above):"
+                        " the hips are the marker set's regression")
+    return measured
 
 
 def _forward(found: _Markers) -> np.ndarray | None:

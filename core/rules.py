@@ -16,7 +16,7 @@ from typing import Protocol
 import numpy as np
 
 from . import joint_centres as jc
-from .vectors import mean_point, median_distance, midpoint
+from .vectors import mean_point, median_distance, midpoint, unit
 
 LEG_LENGTH = "LegLength"  # a need met by the mean of L/RLegLength (or, named, the markers)
 
@@ -132,6 +132,12 @@ def _rab(p, side, m):
     return jc.rab_shoulder(p[0], p[1], -down)
 
 
+def _rab_trunk(p, side, m):
+    """Rab's rule with the trunk's vertical from a low to a high midline marker (the sacrum to
+    C7): for sets with no sternum markers to make a thorax from (BTS/Davis, OptiTrack)."""
+    return jc.rab_shoulder(p[0], p[1], unit(p[3] - p[2]))
+
+
 _ALL = (
     Rule("marker", 1, "marker {0}", lambda p, side, m: p[0]),
     Rule("midpoint", 2, "midpoint of {0} and {1}", lambda p, side, m: midpoint(p[0], p[1])),
@@ -146,6 +152,8 @@ _ALL = (
     Rule("pig_elbow", 4, "Plug-in Gait elbow chord ({all})", _elbow, ("{S}ElbowWidth",)),
     Rule("pig_wrist", 3, "Plug-in Gait wrist ({all})", _wrist, ("{S}WristWidth",)),
     Rule("rab_shoulder", 6, "Rab 2002: 17 % of the acromion distance below {0} ({all})", _rab),
+    Rule("rab_trunk_shoulder", 4, "Rab 2002: 17 % of the acromion distance below {0}, along"
+         " {2} to {3} ({all})", _rab_trunk),
 )
 
 RULES: dict[str, Rule] = {rule.name: rule for rule in _ALL}
