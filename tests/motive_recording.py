@@ -10,9 +10,7 @@ straddling the wrist. The joint centres of the generated motion are the truth.
 from __future__ import annotations
 
 import numpy as np
-from synthetic_markers import generated, on_segment
-
-import ezc3d
+from synthetic_markers import generated, on_segment, write_labelled
 
 # Both hips and both shoulders through several planes, the knees and elbows bending, the
 # trunk turning: enough motion for the functional centres, as a range-of-motion take is.
@@ -106,8 +104,9 @@ def placements(offsets: np.ndarray) -> dict[str, tuple[str, tuple[float, float, 
     return table
 
 
-def write_motive(tmp_path, prefix: str = "Skeleton", seed: int = 3):
-    """Write the recording; returns (path, true joint centres (frames, 15, 3) m, labels)."""
+def write_motive(tmp_path, prefix: str = "Skeleton", seed: int = 3, y_up: bool = True):
+    """Write the recording (in a Y-up lab, as Motive exports, unless ``y_up`` is False);
+    returns (path, the true joint centres (frames, 15, 3) m in the file's lab, labels)."""
     places, turns, animation = generated(tmp_path, MOTION)
     rng = np.random.default_rng(seed)
     labels, points = [], []
@@ -120,19 +119,9 @@ def write_motive(tmp_path, prefix: str = "Skeleton", seed: int = 3):
         points.append(track)
     points = np.stack(points, axis=1)
     points[100:110] = np.nan  # the subject out of view
+    if y_up:  # the model's z (up) becomes the lab's Y, its y (forward) the lab's -Z
+        points, places = (np.stack((p[..., 0], p[..., 2], -p[..., 1]), axis=-1)
+                          for p in (points, places))
     path = tmp_path / "motive.c3d"
-    _write(path, points, animation.fps, labels)
+    write_labelled(path, points, animation.fps, labels, "+Y" if y_up else "+Z")
     return path, places, labels
-
-
-def _write(path, points: np.ndarray, fps: float, labels: list[str]) -> None:
-    """Through ezc3d, as another system's file: labels longer than our writer's 16 characters
-    ("Skeleton_LShoulder1"), millimetres, gaps as NaN (ezc3d marks them invalid)."""
-    c3d = ezc3d.c3d()
-    c3d["parameters"]["POINT"]["RATE"]["value"] = [float(fps)]
-    c3d["parameters"]["POINT"]["UNITS"]["value"] = ["mm"]
-    c3d["parameters"]["POINT"]["LABELS"]["value"] = list(labels)
-    data = np.ones((4, points.shape[1], points.shape[0]))
-    data[:3] = np.transpose(points * 1000.0, (2, 1, 0))
-    c3d["data"]["points"] = data
-    c3d.write(str(path))

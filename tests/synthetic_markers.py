@@ -7,6 +7,7 @@ is ``back``'s, the thigh ``left_hip``'s, the shank ``left_knee``'s ...).
 
 from __future__ import annotations
 
+import ezc3d
 import numpy as np
 
 from arms_animation.core import quaternion as quat
@@ -53,3 +54,19 @@ def on_segment(places: np.ndarray, turns: np.ndarray, node: str, local) -> np.nd
     turn = np.broadcast_to(turns[:, INDEX[node], None], (frames, len(local), 4))
     return quat.rotate(turn, np.broadcast_to(local, (frames, *local.shape))) + places[
         :, INDEX[node], None]
+
+
+def write_labelled(path, points: np.ndarray, fps: float, labels, up: str = "+Z") -> None:
+    """Write ``points`` (frames, n, 3) metres as another system's C3D, through ezc3d: labels
+    longer than our writer's 16 characters ("Skeleton_LShoulder1"), millimetres, NaN gaps
+    (ezc3d marks them invalid), ``up`` as POINT:Y_SCREEN."""
+    c3d = ezc3d.c3d()
+    c3d["parameters"]["POINT"]["RATE"]["value"] = [float(fps)]
+    c3d["parameters"]["POINT"]["UNITS"]["value"] = ["mm"]
+    c3d["parameters"]["POINT"]["LABELS"]["value"] = list(labels)
+    c3d.add_parameter("POINT", "X_SCREEN", ["+X"])
+    c3d.add_parameter("POINT", "Y_SCREEN", [up])
+    data = np.ones((4, points.shape[1], points.shape[0]))
+    data[:3] = np.transpose(points * 1000.0, (2, 1, 0))
+    c3d["data"]["points"] = data
+    c3d.write(str(path))
