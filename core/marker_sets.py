@@ -527,15 +527,7 @@ def joint_centres(recording: Recording, markers: str = "auto",
                 approximate.add(node)
             chosen_sets.append(name)
     if not rules:
-        labels = found.labels()
-        shown = " ".join(labels[:12]) + (f" ... ({len(labels)} in all)" if len(labels) > 12
-                                         else "")
-        looked = "the mapping file's markers" if set_name else "; ".join(
-            s.requires for s in MARKER_SETS.values() if markers in (s.name, "auto")
-            or (mapping is not None and not mapping.nodes))
-        raise ArmsAnimationError(
-            f"{recording.path}: no usable marker set: looked for {looked}; found"
-            f" {shown or 'no markers'}", option="markers")
+        raise _no_set(recording.path, found, table, set_name or named)
     missing = [_node_label(n) for n in NODES if n not in rules]
     if missing:
         warnings.append(f"no rule of the marker set can make {' '.join(missing)} from this"
@@ -552,6 +544,27 @@ def joint_centres(recording: Recording, markers: str = "auto",
     return JointCentres(positions=positions, rules=rules, approximate=frozenset(approximate),
                         marker_set=marker_set, forward=_forward(found), warnings=tuple(warnings),
                         up=up)
+
+
+def _no_set(path: str, found: _Markers, table, only: str | None) -> ArmsAnimationError:
+    """The one-line refusal of a file no set fits: the closest set and what it lacks."""
+    from .closest_set import closest
+
+    names = [only] if only else list(MARKER_SETS)
+    near = closest(table, names, lambda role: found.find(role) is not None)
+    count = len(found.labels())
+    has = f"the file has {count} marker labels" if count else "the file has no markers"
+    if near is None or not near.found:
+        labels = found.labels()
+        shown = f": {' '.join(labels[:6])}{' ...' if len(labels) > 6 else ''}" if labels else ""
+        return ArmsAnimationError(f"{path}: no usable marker set ({has}{shown}; none is a"
+                                  " known set's); every set and how to map your own are in"
+                                  " docs/marker-sets.md", option="markers")
+    known = MARKER_SETS.get(near.name)
+    which = f"{near.name} ({known.label})" if known else near.name
+    return ArmsAnimationError(
+        f"{path}: no usable marker set ({has}); the closest is {which}, which lacks"
+        f" {near.lacks()}; every set is in docs/marker-sets.md", option="markers")
 
 
 def _checked(mapping, path: str, hips: str | None):

@@ -158,3 +158,22 @@ def test_isb_labels_take_the_midpoint_rules(tmp_path, arm_sided):
     assert error["REJC"] < 1 and error["RWJC"] < 1
     said = any("no side in the labels: read as the right arm" in w for w in centres.warnings)
     assert said is not arm_sided
+
+
+# --- the refusal of a file no set fits ----------------------------------------------------
+
+def test_a_file_of_no_known_set_is_refused_in_one_short_line_pointing_to_the_docs():
+    with pytest.raises(ArmsAnimationError) as refused:
+        joint_centres(read_c3d(SAMPLES / "Eb015pi.c3d"))
+    line = str(refused.value)
+    assert "\n" not in line and len(line) < 250
+    assert "none is a known set's" in line and "docs/marker-sets.md" in line
+    assert refused.value.option == "markers"
+
+
+def test_a_named_set_the_file_lacks_says_what_it_lacks():
+    with pytest.raises(ArmsAnimationError) as refused:
+        joint_centres(read_c3d(SAMPLES / "BTS.c3d"), "plug-in-gait")
+    line = str(refused.value)
+    assert "the closest is plug-in-gait (Plug-in Gait markers), which lacks LASI RASI" in line
+    assert "and 15 more" in line and len(line) < 250
