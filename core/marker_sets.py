@@ -62,8 +62,9 @@ MARKER_SETS: dict[str, MarkerSet] = {s.name: s for s in (
               "Plug-in Gait markers (LASI RASI LPSI/SACR LTHI LKNE LTIB LANK C7 T10 CLAV STRN"
               " LSHO LELB LWRA LWRB)"),
     MarkerSet("midpoints", "Medial and lateral",
-              "Midpoints of medial and lateral landmarks",
-              "medial/lateral landmarks (L_IAS L_FLE L_FME L_FAL L_TAM L_HLE L_HME L_RSP L_UHE)"),
+              "Midpoints of medial and lateral landmarks (IOR, CAST, ISB labels)",
+              "medial/lateral landmarks (L_IAS L_FLE L_FME L_FAL L_TAM L_HLE L_HME L_RSP L_UHE,"
+              " or ISB's ASISr STER XIPH ACRO_tip EPICl EPICm STYLr STYLu)"),
     MarkerSet("lateral", "Single lateral",
               "Single lateral markers (approximate centres)",
               "lateral markers (LKNE LANK LSHO LELB LWRI)", "single marker {0}"),
