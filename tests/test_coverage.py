@@ -5,7 +5,7 @@ from folders import SAMPLES
 
 from arms_animation.core.c3d import read_c3d
 from arms_animation.core.coverage import coverage
-from arms_animation.core.joint_centres import joint_centres
+from arms_animation.core.marker_sets import joint_centres
 
 
 def test_plug_in_gait_forced_on_a_motion_analysis_file_measures_three_joints_and_says_so():

@@ -11,7 +11,7 @@ from arms_animation.core.functional import (
     cluster_pose,
     functional_centre,
 )
-from arms_animation.core.joint_centres import joint_centres
+from arms_animation.core.marker_sets import joint_centres
 from arms_animation.core.skeleton import INDEX
 
 # Pelvis markers near the iliac spines (model frame: x right, y forward, z up), and a
