@@ -21,16 +21,12 @@ HALF = (len(LABELS) + 1) // 2  # 8 of 15: fewer is "fitted little"
 
 @dataclass(frozen=True)
 class Coverage:
-    """Per joint (skeleton order), the frames its centre was measured in; the whole trial's."""
+    """Which of the 15 joints a recording measured, and in how many frames."""
 
-    frames: tuple[int, ...]  # per joint: frames with a measured centre
+    measured: tuple[str, ...]  # labels of the joints measured in at least one frame
+    frames: dict[str, int]  # label -> frames with a measured centre (measured joints only)
     total_frames: int
-    whole_frames: int  # frames in which every joint measured at all is measured
-
-    @property
-    def measured(self) -> tuple[str, ...]:
-        """The labels of the joints measured in at least one frame."""
-        return tuple(label for label, n in zip(LABELS, self.frames, strict=True) if n)
+    whole_frames: int  # frames in which every measured joint is measured
 
     @property
     def count(self) -> int:
@@ -60,4 +56,6 @@ def coverage(measured: np.ndarray) -> Coverage:
     frames = seen.sum(axis=0)
     some = frames > 0
     whole = int(np.count_nonzero(seen[:, some].all(axis=1))) if some.any() else 0
-    return Coverage(tuple(int(n) for n in frames), int(len(seen)), whole)
+    return Coverage(tuple(label for label, n in zip(LABELS, frames, strict=True) if n),
+                    {label: int(n) for label, n in zip(LABELS, frames, strict=True) if n},
+                    int(len(seen)), whole)

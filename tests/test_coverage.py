@@ -30,7 +30,7 @@ def test_frames_are_counted_per_joint_and_for_all_together():
     centres[:4, 3] = np.nan  # the left ankle missing in four frames
     found = coverage(centres)
     assert found.count == 8 and found.warning() is None  # 8 of 15 is not fewer than half
-    assert found.frames[3] == 6 and found.whole_frames == 6
+    assert found.frames["LAJC"] == 6 and found.whole_frames == 6
     centres[:, 7] = np.nan
     assert "only 7 of the 15" in coverage(centres).warning()
     assert coverage(np.full((5, 15, 3), np.nan)).headline() == "none of the 15 joints measured"
