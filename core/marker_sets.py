@@ -26,6 +26,7 @@ from .mapping import HIPS, load_mapping
 from .rules import RULES
 from .skeleton import INDEX, LABELS, NODES
 from .vectors import median_distance, midpoint
+from .vertical import MODEL_UP, decide
 
 if TYPE_CHECKING:
     from .c3d import Recording
@@ -98,10 +99,10 @@ class JointCentres:
     forward: np.ndarray | None
     warnings: tuple[str, ...]
     up: str | None = None  # the lab's vertical a mapping file gives; None: the file's Y_SCREEN
+    vertical: str = MODEL_UP  # the lab's vertical as decided (``vertical.decide``)
 
 
 _SIDES = (("left", "L", "R"), ("right", "R", "L"))
-_UNIQUE_SUFFIX = re.compile(r"[\s_#.(\-]+\d+\)?$")
 _MOTIVE_NAME = re.compile(
     r"^.+_((?:HIP|CHEST|HEAD|[LR](?:SHOULDER|UARM|FARM|HAND|THIGH|SHIN|FOOT|TOE))\d+)$")
 
@@ -231,12 +232,19 @@ def _expand() -> dict[str, tuple[tuple[str, str, tuple[str, ...], bool], ...]]:
 
 CANDIDATES = _expand()
 
-# Evaluation order: a rule's "@node" inputs come before it.
-_ORDER = tuple(
-    f"{side}_{joint}" for side in ("left", "right") for joint in ("hip", "knee", "ankle")
-) + tuple(
-    f"{side}_{joint}" for side in ("left", "right") for joint in ("shoulder", "elbow", "wrist")
-) + ("back", "neck", "head")
+
+
+def _order(table: dict[str, tuple]) -> tuple[str, ...]:
+    """The skeleton's nodes in an order where each rule's ``@node`` inputs come before it
+    (a knee's chord after its hip, the neck after the shoulders); a circle keeps the rest."""
+    needs = {node: {role[1:] for c in table.get(node, ()) for role in c[2] if role[:1] == "@"}
+             for node in NODES}
+    done: list[str] = []
+    while len(done) < len(NODES):
+        ready = [n for n in NODES if n not in done and needs[n] <= set(done)]
+        done.append(ready[0] if ready else next(n for n in NODES if n not in done))
+    return tuple(done)
+
 
 def _is_medial(description: str) -> bool:
     """A DESCRIPTIONS entry such as "R.Knee.Medial" or "L knee med"."""
@@ -262,6 +270,7 @@ class _Markers:
         self._found: dict[str, tuple[np.ndarray, str] | None] = {}
         self.entries: list[tuple[str, str, str, int]] = []   # (key, label, description, index)
         self.by_key: dict[str, list[tuple[str, str, str, int]]] = {}
+        as_written = recording.base_labels or recording.labels
         for i, label in enumerate(recording.labels):
             prefix, _, base = label.rpartition(":")
             if types[i] != "marker" or (prefix and prefix != chosen):
@@ -269,10 +278,10 @@ class _Markers:
             entry = (base.strip().upper(), label, descriptions[i], i)
             self.entries.append(entry)
             # A duplicate the reader made unique (RKNE_2) still answers to RKNE.
-            stripped = _UNIQUE_SUFFIX.sub("", entry[0])
+            written = as_written[i].rpartition(":")[2].strip().upper()
             # OptiTrack/Motive: "Skeleton_LThigh1" answers to LTHIGH1, whatever the prefix.
             segment = _MOTIVE_NAME.match(entry[0])
-            for key in {entry[0], stripped, *(segment.groups() if segment else ())}:
+            for key in {entry[0], written, *(segment.groups() if segment else ())}:
                 self.by_key.setdefault(key, []).append(entry)
         self._side_unsided_arm(warnings)
 
@@ -511,7 +520,7 @@ def joint_centres(recording: Recording, markers: str = "auto",
     for measured in _functional(found, named or markers, hips, functional_trial, warnings):
         positions[:, INDEX[measured.node]] = measured.centre
         rules[measured.node] = measured.rule
-    for node in _ORDER:
+    for node in _order(table):
         if node in rules:  # measured by the functional method
             continue
         candidates = table[node]
@@ -537,14 +546,11 @@ def joint_centres(recording: Recording, markers: str = "auto",
     marker_set = set_name or (limb_sets.pop() if len(limb_sets) == 1 else "mixed")
     rules = {node: rules[node] for node in NODES if node in rules}    # skeleton order
     up = None if mapping is None else mapping.up
-    if up is not None and up != recording.y_screen.strip().upper():
-        said = ("has no POINT:Y_SCREEN (read as +Z)"
-                if recording.parameter("POINT", "Y_SCREEN") is None
-                else f"says POINT:Y_SCREEN {recording.y_screen}")
-        warnings.append(f"the file {said}; the mapping file's up = {up} is the lab's vertical")
+    vertical, said = decide(recording.y_screen, up, positions)
+    warnings.extend(said)
     return JointCentres(positions=positions, rules=rules, approximate=frozenset(approximate),
                         marker_set=marker_set, forward=_forward(found), warnings=tuple(warnings),
-                        up=up)
+                        up=up, vertical=vertical)
 
 
 def _no_set(path: str, found: _Markers, table, only: str | None) -> ArmsAnimationError:
