@@ -557,15 +557,15 @@ def _no_set(path: str, found: _Markers, table, only: str | None) -> ArmsAnimatio
     """The one-line refusal of a file no set fits: the closest set and what it lacks."""
     from .closest_set import closest
 
-    names = [only] if only else list(MARKER_SETS)
+    # on a tie (a file with no known label at all) the most common set is named
+    names = [only] if only else sorted(MARKER_SETS, key=lambda n: n != "plug-in-gait")
     near = closest(table, names, lambda role: found.find(role) is not None)
-    count = len(found.labels())
-    has = f"the file has {count} marker labels" if count else "the file has no markers"
-    if near is None or not near.found:
-        labels = found.labels()
-        shown = f": {' '.join(labels[:6])}{' ...' if len(labels) > 6 else ''}" if labels else ""
-        return ArmsAnimationError(f"{path}: no usable marker set ({has}{shown}; none is a"
-                                  " known set's); every set and how to map your own are in"
+    labels = found.labels()
+    has = f"the file has {len(labels)} marker labels" if labels else "the file has no markers"
+    if labels and (near is None or not near.found):  # none of any set's: show what it has
+        has += f": {' '.join(labels[:4])}{' ...' if len(labels) > 4 else ''}"
+    if near is None:
+        return ArmsAnimationError(f"{path}: no usable marker set ({has}); every set is in"
                                   " docs/marker-sets.md", option="markers")
     known = MARKER_SETS.get(near.name)
     which = f"{near.name} ({known.label})" if known else near.name
