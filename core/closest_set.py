@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 
-SHOWN = 6  # missing labels named in the line; the rest counted
+SHOWN = 4  # missing labels named in the line; the rest counted
 
 
 @dataclass(frozen=True)

@@ -21,5 +21,5 @@ def test_the_set_with_the_largest_share_present_is_named_with_what_it_lacks():
     found = closest(TABLE, ("a", "b"), present.__contains__)
     assert found.name == "b" and found.missing == ("LHJC",)
     found = closest(TABLE, ("a",), present.__contains__)
-    assert found.lacks() == "SACR LTHI LPSI RPSI"
+    assert found.lacks() == "SACR LTHI LPSI RPSI"  # four shown, no "more"
     assert closest(TABLE, ("c",), present.__contains__) is None

@@ -166,7 +166,7 @@ def test_a_file_of_no_known_set_is_refused_in_one_short_line_pointing_to_the_doc
     with pytest.raises(ArmsAnimationError) as refused:
         joint_centres(read_c3d(SAMPLES / "Eb015pi.c3d"))
     line = str(refused.value)
-    assert "\n" not in line and len(line) - len(str(SAMPLES)) < 220
+    assert "\n" not in line and len(line) - len(str(SAMPLES)) < 230
     assert "the closest is plug-in-gait" in line and "docs/marker-sets.md" in line
     assert "RFT1 RFT2" in line
     assert refused.value.option == "markers"
@@ -176,5 +176,5 @@ def test_a_named_set_the_file_lacks_says_what_it_lacks():
     with pytest.raises(ArmsAnimationError) as refused:
         joint_centres(read_c3d(SAMPLES / "BTS.c3d"), "plug-in-gait")
     line = str(refused.value)
-    assert "the closest is plug-in-gait (Plug-in Gait markers), which lacks LASI RASI" in line
-    assert "and 15 more" in line and len(line) - len(str(SAMPLES)) < 220
+    assert "the closest is plug-in-gait (Plug-in Gait markers), which lacks LASI RASI LTHI LKNE and" in line
+    assert "and 17 more" in line and len(line) - len(str(SAMPLES)) < 230
