@@ -136,13 +136,7 @@ def test_the_joint_centre_rules_are_a_leaf():
 # addon/headless.py still holds a command line (argparse, exit codes) and borrows cli's
 # ``hint``; it is to move into cli/render.py. Listed so that nothing new joins it, and so
 # that this test fails (and the entry must go) once it has moved.
-STILL_REACHING = {"addon.headless"}
-
-
 @pytest.mark.parametrize("module", sorted(m for m in MODULES if m.startswith("addon")))
 def test_no_addon_module_imports_the_command_line(module):
     reached = {m for m in _graph(every_level=True)[module] if m == "cli" or m.startswith("cli.")}
-    if module in STILL_REACHING:
-        assert reached, f"{module} no longer imports cli/: drop it from STILL_REACHING"
-    else:
-        assert not reached, f"{module} imports {', '.join(sorted(reached))}"
+    assert not reached, f"{module} imports {', '.join(sorted(reached))}"

@@ -60,7 +60,7 @@ def test_a_y_up_recording_without_y_screen_fits_upright_with_the_same_angles(tri
     upright, lying = fit(recording), fit(turned)
     assert upright.animation.screen == ("+X", "+Z")
     assert lying.animation.screen == ("+X", "+Y")
-    assert any("the trunk stands in" in w for w in lying.report["warnings"])
+    assert any("the trunk stands in" in w for w in lying.warnings)
     before = clinical_angles(upright.animation.articulations, up=upright.animation.screen[1])
     after = clinical_angles(lying.animation.articulations, up=lying.animation.screen[1])
     for label in ("LPelvisAngles", "RHipAngles", "LKneeAngles", "RSpineAngles"):
