@@ -14,23 +14,34 @@ import os
 import sys
 from pathlib import Path
 
+from ..core.coverage import HALF
 from ..core.errors import ArmsAnimationError
 from ..core.fit_options import FitOptions
 from ..core.fit_report import FitReport
+from ..core.mapping import HIPS
 from ..core.marker_sets import MARKER_SETS
 from . import batch, fit_extras
+from .marker_list import listing
 
 
 def add(commands) -> None:
     p = commands.add_parser("fit", help="fit the model to a C3D recording of markers")
-    p.add_argument("recording", nargs="+",
+    p.add_argument("recording", nargs="*",
                    help="the C3D recording (with --output-dir: files, directories, globs)")
     p.add_argument("--output", "-o", metavar="FITTED.c3d",
                    help="the fitted C3D file: our 15 joints in the recording's lab frame")
-    p.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml",
+    p.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml|list",
                    help="which markers make the joint centres: auto (from the labels), a "
                    f"marker set ({', '.join(MARKER_SETS)}), or a mapping file "
-                   "(docs/marker-sets.md)")
+                   "(docs/marker-sets.md); list: print every set and what it requires")
+    p.add_argument("--hips", choices=HIPS, default=None,
+                   help="functional: measure the hip centres from the pelvis and thigh "
+                   "markers' motion (SCoRE or a sphere fit); regression: the marker set's rule "
+                   "(default: the mapping file's choice, else regression, OptiTrack's "
+                   "clusters functional)")
+    p.add_argument("--functional-trial", metavar="FILE.c3d",
+                   help="with --hips functional: measure the hips over this calibration trial "
+                   "of the same subject (default: over the recording itself)")
     p.add_argument("--static", metavar="STATIC.c3d",
                    help="take the subject's offsets from this standing trial of the subject")
     p.add_argument("--marker-diameter", type=_millimetres, metavar="MM",
@@ -53,6 +64,11 @@ def add(commands) -> None:
 
 
 def run(args: argparse.Namespace) -> int | None:
+    if args.markers == "list":
+        print(listing())
+        return None
+    if not args.recording:
+        raise ArmsAnimationError("no recording given (or --markers list for the known sets)")
     options = options_from(args)  # every option checked before any file is read
     if args.output_dir:
         return batch.from_args(args, options)
@@ -91,13 +107,14 @@ def options_from(args: argparse.Namespace) -> FitOptions:
     return FitOptions(markers=args.markers, static=args.static,
                       marker_diameter=args.marker_diameter, refine=args.refine,
                       fill_gaps=args.fill_gaps, lowpass=args.lowpass, clamp=args.clamp,
-                      angles=args.angles)
+                      angles=args.angles, hips=args.hips,
+                      functional_trial=args.functional_trial)
 
 
 def _not_an_input(args: argparse.Namespace) -> None:
     """Refuse an output that is one of the inputs: writing it would destroy what it comes from."""
     inputs = {"recording": args.recording[0], "static trial": args.static,
-              "mapping file": args.markers}
+              "mapping file": args.markers, "functional trial": args.functional_trial}
     for option in ("output", "report", "motion_out"):
         target = getattr(args, option, None)
         if not target or not os.path.exists(target):
@@ -111,8 +128,7 @@ def _not_an_input(args: argparse.Namespace) -> None:
 def table(report: FitReport, output: Path | str) -> str:
     """The short table: marker set, frames, per-joint error, segments."""
     options = report.options
-    lines = [f"{output}: {report.fitted_frames} of {report.frames} frames fitted"
-             f" ({report.frames - report.fitted_frames} left out), marker set {report.markers}"]
+    lines = [f"{output}: {report.summary}"]
     if options.fill_gaps:
         lines.append(f"gaps of up to {options.fill_gaps} frames filled: "
                      f"{report.filled_samples} samples")
@@ -123,8 +139,11 @@ def table(report: FitReport, output: Path | str) -> str:
         lines.append(f"{label:<6} {joint.rmse_mm:8.2f} {joint.max_mm:8.2f}  "
                      f"{report.rules.get(label, '')}".rstrip())
     if report.rmse_mm is not None:
+        thin = report.measured.count < HALF
         lines.append(f"RMSE {report.rmse_mm:.2f} mm over the limb joints, "
-                     f"{report.rmse_all_mm:.2f} mm over all")
+                     f"{report.rmse_all_mm:.2f} mm over all"
+                     + (f": over the {report.measured.count} of the 15 joints measured alone,"
+                        " the rest are the tree's guess" if thin else ""))
     lines.append(f"{'segment':<10} {'length mm':>10} {'spread mm':>10}")
     for name, segment in report.segments.items():
         spread = segment.spread_mm

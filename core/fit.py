@@ -20,6 +20,7 @@ from . import limits
 from . import quaternion as quat
 from .angles import anatomy
 from .c3d import Recording, read_c3d
+from .coverage import coverage
 from .errors import ArmsAnimationError
 from .filters import fill_gaps as _fill_gaps
 from .filters import lowpass as _lowpass
@@ -62,9 +63,12 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
     options = FitOptions() if options is None else options
     recording = _recording(source)
     static = None if options.static is None else _recording(options.static)
-    centres = joint_centres(recording, options.markers, options.marker_diameter)
+    trial = None if options.functional_trial is None else _recording(options.functional_trial)
+    centres = joint_centres(recording, options.markers, options.marker_diameter,
+                            hips=options.hips, functional_trial=trial)
     static_centres = None if static is None else joint_centres(
-        static, options.markers, options.marker_diameter)
+        static, options.markers, options.marker_diameter, hips=options.hips,
+        functional_trial=trial if options.hips == "functional" else None)
     if static_centres is not None and static_centres.marker_set != centres.marker_set:
         centres = replace(centres, warnings=(*centres.warnings, (
             f"the static trial {static.path} gives the marker set {static_centres.marker_set}, "
@@ -124,8 +128,11 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
     animation = Animation(str(name), float(rate), stature(subject.offsets), articulations, fitted,
                           subject.offsets, root=root, valid=valid,
                           first_frame=int(first_frame), screen=tuple(screen))
+    measured_joints = coverage(measured)
+    if measured_joints.warning():  # a thin fit says so, whatever its error
+        warnings.insert(0, measured_joints.warning())
     report = build_report(measured, fitted, subject, centres, warnings, out_of_range, options,
-                          filled, LIMB_JOINTS)
+                          filled, LIMB_JOINTS, measured_joints)
     return FitResult(animation, centres, report)
 
 

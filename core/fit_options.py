@@ -12,6 +12,7 @@ import os
 from dataclasses import dataclass, fields
 
 from .errors import ArmsAnimationError
+from .mapping import HIPS
 
 MAX_DIAMETER = 0.1  # metres: no marker is 10 cm across; a larger value is a unit slip
 
@@ -26,7 +27,12 @@ class FitOptions:
     file's); ``refine``: least squares after the closed form; ``fill_gaps``:
     the longest gap (frames) interpolated; ``lowpass``: a cut-off in Hz (0: no
     filter); ``clamp``: articulations limited to the anatomical ranges;
-    ``angles``: the clinical joint angles written beside the fitted joints.
+    ``angles``: the clinical joint angles written beside the fitted joints;
+    ``hips``: ``functional`` (the hips from the pelvis and thigh markers'
+    motion), ``regression`` (the marker set's rule) or None (the mapping
+    file's choice; OptiTrack's clusters functional, others regression);
+    ``functional_trial``: a calibration trial of the same subject (a path or a
+    ``Recording``) to measure the functional hips over.
     """
 
     markers: str = "auto"
@@ -37,6 +43,8 @@ class FitOptions:
     lowpass: float = 0.0
     clamp: bool = False
     angles: bool = False
+    hips: str | None = None
+    functional_trial: object = None  # str | os.PathLike | Recording | None
 
     def __post_init__(self) -> None:
         if not isinstance(self.markers, str) or not self.markers.strip():
@@ -58,6 +66,16 @@ class FitOptions:
         if not (_number(self.lowpass) and self.lowpass >= 0):
             raise ArmsAnimationError(f"low-pass cut-off {self.lowpass!r} must be a frequency "
                                      "in Hz >= 0 (0: no filter)", option="lowpass")
+        if self.hips is not None and self.hips not in HIPS:
+            raise ArmsAnimationError(f"hip centres {self.hips!r}: give one of "
+                                     f"{', '.join(HIPS)}", option="hips")
+        trial = self.functional_trial
+        if not (trial is None or isinstance(trial, str | os.PathLike) or hasattr(trial, "points")):
+            raise ArmsAnimationError(f"functional trial {trial!r} must be a path or a "
+                                     "recording", option="functional_trial")
+        if trial is not None and self.hips == "regression":
+            raise ArmsAnimationError("a functional trial is given but the hip centres are by "
+                                     "regression: ask for functional hips", option="hips")
         for name in ("refine", "clamp", "angles"):
             if not isinstance(getattr(self, name), bool):
                 raise ArmsAnimationError(f"{name} {getattr(self, name)!r} must be true or "
@@ -65,20 +83,25 @@ class FitOptions:
 
     def static_path(self) -> str | None:
         """The static trial as the report names it: its path."""
-        static = self.static
-        if static is None:
-            return None
-        return str(static.path) if hasattr(static, "path") else os.fspath(static)
+        return _path(self.static)
 
     def to_dict(self) -> dict:
         """Plain values for JSON: every option, the static trial by its path."""
         plain = {f.name: getattr(self, f.name) for f in fields(self)}
         plain["static"] = self.static_path()
+        plain["functional_trial"] = _path(self.functional_trial)
         plain["fill_gaps"] = int(self.fill_gaps)
         plain["lowpass"] = float(self.lowpass)
         if self.marker_diameter is not None:
             plain["marker_diameter"] = float(self.marker_diameter)
         return plain
+
+
+def _path(source) -> str | None:
+    """A trial (a path or a ``Recording``) by its path; None for none."""
+    if source is None:
+        return None
+    return str(source.path) if hasattr(source, "path") else os.fspath(source)
 
 
 def _number(value) -> bool:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, fields, is_dataclass
 
 import numpy as np
 
+from .coverage import Coverage, coverage
 from .fit_options import FitOptions
 from .skeleton import INDEX, LABELS, PARENT_INDEX
 
@@ -49,6 +50,8 @@ class OutOfRange:
 
 @dataclass(frozen=True)
 class FitReport:
+    summary: str  # the first line: joints measured (not guessed), frames fitted, marker set
+    measured: Coverage  # which of the 15 joints were measured, and in how many frames
     markers: str  # the marker set the joint centres came from
     rules: Mapping[str, str]  # joint label -> the rule that placed it
     approximate: tuple[str, ...]  # joints placed by an approximate rule
@@ -90,7 +93,8 @@ def _plain(value):
 
 def build_report(measured: np.ndarray, fitted: np.ndarray, subject, centres,
                  warnings, out_of_range: Mapping[str, OutOfRange], options: FitOptions,
-                 filled: int, limb_joints: tuple[str, ...]) -> FitReport:
+                 filled: int, limb_joints: tuple[str, ...],
+                 measured_joints: Coverage | None = None) -> FitReport:
     """The report of a fit: ``measured`` and ``fitted`` ``(frames, 15, 3)`` m, NaN = missing."""
     distance = np.linalg.norm(fitted - measured, axis=2)  # NaN where either is missing
     joints = {}
@@ -103,12 +107,17 @@ def build_report(measured: np.ndarray, fitted: np.ndarray, subject, centres,
     limbs = distance[:, [INDEX[n] for n in limb_joints]]
     limbs = limbs[np.isfinite(limbs)]
     every = distance[np.isfinite(distance)]
+    measured_joints = coverage(measured) if measured_joints is None else measured_joints
+    fitted_frames = int(np.count_nonzero(~missing.any(axis=1)))
     return FitReport(
+        summary=(f"{measured_joints.headline()}; {fitted_frames} of {len(measured)} frames"
+                 f" fitted, marker set {centres.marker_set}"),
+        measured=measured_joints,
         markers=centres.marker_set,
         rules={_label(node): rule for node, rule in centres.rules.items()},
         approximate=tuple(sorted(_label(node) for node in centres.approximate)),
         frames=int(len(measured)),
-        fitted_frames=int(np.count_nonzero(~missing.any(axis=1))),
+        fitted_frames=fitted_frames,
         left_out={LABELS[i]: int(n) for i, n in enumerate(missing.sum(axis=0)) if n},
         rmse_mm=_mm(np.sqrt(np.mean(limbs**2))) if limbs.size else None,
         rmse_all_mm=_mm(np.sqrt(np.mean(every**2))) if every.size else None,

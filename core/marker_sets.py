@@ -600,7 +600,7 @@ def _functional(found: _Markers, markers: str, hips: str, trial: Recording | Non
     if hips != "functional" and not (motive and hips is None):
         if trial is not None:
             raise ArmsAnimationError("a functional trial is given but the hip centres are not"
-                                     " functional: add hips = functional", option="hips")
+                                     " functional: ask for functional hips", option="hips")
         return []
     from .functional_joints import measure
 

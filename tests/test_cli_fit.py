@@ -57,7 +57,7 @@ def test_joints_left_out_have_residual_minus_one(tmp_path, capsys):
     assert left_out == data["frames"] - data["fitted_frames"] > 0
     assert data["options"] == {"markers": "auto", "static": None, "marker_diameter": None,
                                "refine": True, "fill_gaps": 5, "lowpass": 6.0, "clamp": False,
-                               "angles": True}
+                               "angles": True, "hips": None, "functional_trial": None}
 
 
 @pytest.mark.parametrize("extra, words", [

@@ -176,5 +176,6 @@ def test_a_named_set_the_file_lacks_says_what_it_lacks():
     with pytest.raises(ArmsAnimationError) as refused:
         joint_centres(read_c3d(SAMPLES / "BTS.c3d"), "plug-in-gait")
     line = str(refused.value)
-    assert "the closest is plug-in-gait (Plug-in Gait markers), which lacks LASI RASI LTHI LKNE and" in line
+    assert ("the closest is plug-in-gait (Plug-in Gait markers), which lacks LASI RASI LTHI"
+            " LKNE and" in line)
     assert "and 17 more" in line and len(line) - len(str(SAMPLES)) < 230
