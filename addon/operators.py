@@ -201,6 +201,16 @@ MARKER_SET_ITEMS = (
 )
 
 
+# How the hip centres are made: the same choice as the command line's and the mapping file's.
+HIP_ITEMS = (
+    ("default", "Marker Set's", "The mapping file's choice, else the marker set's rule "
+                                "(OptiTrack's clusters: functional)"),
+    ("regression", "Regression", "The marker set's rule (Davis 1991, Harrington 2007 ...)"),
+    ("functional", "Functional", "From the pelvis and thigh markers' motion (SCoRE, Ehrig "
+                                 "2006, or a sphere fit)"),
+)
+
+
 class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHelper):
     """Fit a C3D recording with the 15-joint model and key it onto a new armature"""
 
@@ -230,6 +240,11 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
     z_up: BoolProperty(name="Y-up Lab to Z-up", default=False,
                        description="Turn a lab whose vertical is +Y (as the fit found it) Z-up: "
                                    "+90 degrees about X on the model's object")
+    hips: EnumProperty(name="Hip Centres", items=HIP_ITEMS, default="default")
+    functional_trial: StringProperty(
+        name="Functional Trial", subtype="FILE_PATH", default="",
+        description="With functional hip centres: a calibration trial of the same subject to "
+                    "measure them over (empty: this recording)")
 
     @classmethod
     def poll(cls, context) -> bool:
@@ -250,7 +265,10 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
             lowpass=self.lowpass, clamp=self.clamp,
             static=bpy.path.abspath(self.static) if self.static else None,
-            marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None)
+            marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None,
+            hips=None if self.hips == "default" else self.hips,
+            functional_trial=(bpy.path.abspath(self.functional_trial)
+                              if self.functional_trial else None))
         _, result = import_recording(context.scene, path, options,
                                      show_markers=self.show_markers, z_up=self.z_up)
         for warning in result.warnings:

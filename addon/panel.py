@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import bpy
 
+from ..core.coverage import HALF
+from ..core.skeleton import LABELS
+
 
 class VIEW3D_PT_arms_animation(bpy.types.Panel):
     bl_label = "Arms Animation"
@@ -75,6 +78,13 @@ def draw_recording(layout, context, model) -> None:
     box.label(text=f"Fit of {name}", icon="CHECKMARK")
     if isinstance(report.get("markers"), str):
         box.label(text=f"Marker set: {report['markers']}")
+    measured = report.get("measured")
+    if isinstance(measured, dict) and isinstance(measured.get("measured"), list):
+        count, whole = len(measured["measured"]), measured.get("whole_frames")
+        thin = count < HALF  # fewer than half: the rest are the tree's guesses
+        box.label(text=f"Joints measured: {count} of {len(LABELS)}, all in {whole} frames"
+                       + (" (the rest guessed)" if thin else ""),
+                  icon="ERROR" if thin else "NONE")
     if "fitted_frames" in report and "frames" in report:
         box.label(text=f"Frames fitted: {report['fitted_frames']} of {report['frames']}")
     if isinstance(report.get("rmse_mm"), (int, float)):

@@ -274,3 +274,28 @@ def test_a_gap_in_a_recording_holds_the_bones_and_the_rest_matches(scene, tmp_pa
     held = heads[40:50, wrist] - heads[40:50, NODES.index("left_elbow")]
     before = heads[39, wrist] - heads[39, NODES.index("left_elbow")]
     assert np.abs(held - before).max() < 1e-4  # the forearm keeps its last fitted direction
+
+
+def test_the_panel_says_how_many_joints_a_thin_fit_measured(scene):
+    from arms_animation.addon.panel import VIEW3D_PT_arms_animation
+
+    result = bpy.ops.arms_animation.import_recording(filepath=str(SAMPLES / "Gait.c3d"),
+                                                     markers="plug-in-gait")
+    assert result == {"FINISHED"}
+    log = drawn(VIEW3D_PT_arms_animation)
+    assert "Joints measured: 3 of 15, all in 194 frames (the rest guessed)" in log
+
+
+def test_the_import_measures_functional_hips_when_asked(scene):
+    trial = SAMPLES / "FunctionalLHip.c3d"
+    operator = bpy.ops.arms_animation.import_recording.get_rna_type()
+    items = [item.identifier for item in operator.properties["hips"].enum_items]
+    assert items == ["default", "regression", "functional"]
+    result = bpy.ops.arms_animation.import_recording(filepath=str(trial), hips="functional",
+                                                     functional_trial=str(trial))
+    assert result == {"FINISHED"}
+    (model,) = find_models(scene)
+    report = report_of(model)
+    assert report["rules"]["LHJC"].startswith("functional, SCoRE (Ehrig 2006) over a "
+                                              "functional trial")
+    assert report["options"]["hips"] == "functional"
