@@ -2,7 +2,7 @@
 
 When no rule of any set can make a joint centre, listing every set's labels
 buries the answer; the useful line names the set whose markers the file has
-most of and the few it is missing (the rest is ``fit --markers list``).
+most of and the few it is missing (the full list is the command line's to print).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ SHOWN = 4  # missing labels named in the line; the rest counted
 
 @dataclass(frozen=True)
 class Closest:
-    name: str  # the set's name as ``--markers`` takes it
+    name: str  # the set's name, as the fit's ``markers`` option takes it
     found: tuple[str, ...]  # its marker roles the file has
     missing: tuple[str, ...]  # its marker roles the file lacks
 

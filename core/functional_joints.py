@@ -37,11 +37,13 @@ class ClusterJoint:
     child: tuple[str, ...]
 
 
-_PELVIS = ("LASI", "RASI", "LPSI", "RPSI", "SACR", "HIP1", "HIP2", "HIP3", "HIP4")
+_PELVIS = ("LASI", "RASI", "LPSI", "RPSI", "SACR", "HIP1", "HIP2", "HIP3", "HIP4",
+           "L ASIS", "R ASIS", "SACRUM")  # Plug-in Gait's (and aliases), OptiTrack's, BTS's
 _THORAX = ("C7", "T10", "CLAV", "STRN", "T1", "CHEST1", "CHEST2", "CHEST3")
 JOINTS = (
     ClusterJoint("hip", _PELVIS, ("{S}THI", "{S}KNE", "{S}KNM", "{S}F01", "{S}F02", "{S}F03",
-                                  "{S}F04", "{S}F05", "{S}THIGH1", "{S}THIGH2", "{S}THIGH3")),
+                                  "{S}F04", "{S}F05", "{S}THIGH1", "{S}THIGH2", "{S}THIGH3",
+                                  "{S} BAR 1", "{S} KNEE 1")),
     ClusterJoint("shoulder", _THORAX, ("{S}UPA", "{S}ELB", "{S}ELM", "{S}UARM1", "{S}UARM2",
                                        "{S}UARM3")),
 )
@@ -55,6 +57,9 @@ class Measured:
     centre: np.ndarray  # (frames, 3) lab metres, NaN where the clusters are not seen
     rule: str
     found: FunctionalCentre
+    # a sphere fit of one or two markers over the trial itself: a walking trial passes the
+    # motion threshold yet leaves the centre loose (BTS.c3d: 12 cm from the regression's)
+    approximate: bool = False
 
 
 def _markers(find: Find, roles: tuple[str, ...], side: str) -> tuple[np.ndarray, list[str]]:
@@ -113,7 +118,8 @@ def measure(find: Find, joints: tuple[str, ...] = ("hip",), *,
             where = "a functional trial" if trial is not None else "the trial"
             rule = (f"functional, {words} over {where}: {' '.join(parent_labels)} and"
                     f" {' '.join(child_labels)}; residual {found.residual * 1000:.1f} mm")
-            measured.append(Measured(node, centre, rule, found))
+            measured.append(Measured(node, centre, rule, found,
+                                     approximate=method == "sphere" and trial is None))
     return measured, warnings
 
 

@@ -519,7 +519,9 @@ def joint_centres(recording: Recording, markers: str = "auto",
         hips = mapping.hips
     for measured in _functional(found, named or markers, hips, functional_trial, warnings):
         positions[:, INDEX[measured.node]] = measured.centre
-        rules[measured.node] = measured.rule
+        rules[measured.node] = measured.rule + (" (approximate)" if measured.approximate else "")
+        if measured.approximate:
+            approximate.add(measured.node)
     for node in _order(table):
         if node in rules:  # measured by the functional method
             continue

@@ -27,9 +27,9 @@ keys = [ { frame = 1, flexion = 0 }, { frame = 40, flexion = 45 },
          { frame = 160, flexion = 30, abduction = 15, rotation = -20 },
          { frame = 240, flexion = 0 } ]
 [joints.right_hip]
-keys = [ { frame = 1, flexion = 10 }, { frame = 50, abduction = 25 },
+keys = [ { frame = 1, flexion = 10 }, { frame = 50, abduction = 35 },
          { frame = 100, flexion = 40, rotation = 20 }, { frame = 150, flexion = -10 },
-         { frame = 200, abduction = 20, rotation = -15 }, { frame = 240, flexion = 0 } ]
+         { frame = 200, abduction = 30, rotation = -15 }, { frame = 240, flexion = 0 } ]
 [joints.left_knee]
 keys = [ { frame = 1, flexion = 5 }, { frame = 60, flexion = 60 }, { frame = 240, flexion = 10 } ]
 [joints.right_knee]
