@@ -28,8 +28,8 @@ def add(commands) -> None:
 
 def add_options(p: argparse.ArgumentParser) -> argparse.ArgumentParser:
     p.add_argument("--motion", default="bending",
-                   help="bending, lifting (any case) or the path of a motion file "
-                   "(default bending)")
+                   help="bending, lifting (any case), the path of a motion file or of a "
+                   "C3D file of ours (fit's output) (default bending)")
     p.add_argument("--frames", help="frames to render: 1,67,108 or 1-125 (default all); with "
                    "--video, one range a-b")
     p.add_argument("--out", help="directory for one PNG per frame, named MOTION_FRAME.png "
@@ -88,11 +88,12 @@ def require_blender() -> None:
 def make_plan(options: argparse.Namespace):
     """Check every option and build the animation: nothing is written yet."""
     from ..addon.headless import RenderPlan
+    from ..core.fitted import load_motion
     from ..core.paths import check_output_dir, check_output_file
     from ..core.pipeline import build
 
     resolution = parse_resolution(options.resolution)
-    animation = build(options.motion, stature=options.stature, clamp=options.clamp)
+    animation = build(load_motion(options.motion), stature=options.stature, clamp=options.clamp)
     first, last = animation.first_frame, animation.first_frame + animation.frames - 1
     frames = parse_frames(options.frames, last, first)
     out = options.out
