@@ -195,18 +195,18 @@ class ARMS_ANIMATION_OT_aim_camera(_Guarded, bpy.types.Operator):
 # The dropdown's items come from the core's table of marker sets: the identifier is the
 # name the fit takes, so a new set appears here without an edit.
 MARKER_SET_ITEMS = (
-    ("auto", "Automatic", "Recognise the marker set from the labels"),
-    *((s.name, s.label, s.description) for s in MARKER_SETS.values()),
+    ("AUTO", "Automatic", "Recognise the marker set from the labels"),
+    *((s.name.upper(), s.label, s.description) for s in MARKER_SETS.values()),
     ("FILE", "Mapping file", "Your own mapping file (TOML)"),
 )
 
 
 # How the hip centres are made: the same choice as the command line's and the mapping file's.
 HIP_ITEMS = (
-    ("default", "Marker Set's", "The mapping file's choice, else the marker set's rule "
+    ("DEFAULT", "Marker Set's", "The mapping file's choice, else the marker set's rule "
                                 "(OptiTrack's clusters: functional)"),
-    ("regression", "Regression", "The marker set's rule (Davis 1991, Harrington 2007 ...)"),
-    ("functional", "Functional", "From the pelvis and thigh markers' motion (SCoRE, Ehrig "
+    ("REGRESSION", "Regression", "The marker set's rule (Davis 1991, Harrington 2007 ...)"),
+    ("FUNCTIONAL", "Functional", "From the pelvis and thigh markers' motion (SCoRE, Ehrig "
                                  "2006, or a sphere fit)"),
 )
 
@@ -219,7 +219,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
 
     filename_ext = ".c3d"
     filter_glob: StringProperty(default="*.c3d;*.C3D", options={"HIDDEN"})
-    markers: EnumProperty(name="Marker Set", items=MARKER_SET_ITEMS, default="auto")
+    markers: EnumProperty(name="Marker Set", items=MARKER_SET_ITEMS, default="AUTO")
     mapping: StringProperty(name="Mapping File", subtype="FILE_PATH", default="",
                             description="With Marker Set = Mapping file: the TOML mapping")
     refine: BoolProperty(name="Refine", default=False,
@@ -240,7 +240,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
     z_up: BoolProperty(name="Y-up Lab to Z-up", default=False,
                        description="Turn a lab whose vertical is +Y (as the fit found it) Z-up: "
                                    "+90 degrees about X on the model's object")
-    hips: EnumProperty(name="Hip Centres", items=HIP_ITEMS, default="default")
+    hips: EnumProperty(name="Hip Centres", items=HIP_ITEMS, default="DEFAULT")
     functional_trial: StringProperty(
         name="Functional Trial", subtype="FILE_PATH", default="",
         description="With functional hip centres: a calibration trial of the same subject to "
@@ -259,14 +259,14 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             if markers is None:
                 return {"CANCELLED"}
         else:
-            markers = self.markers
+            markers = self.markers.lower()  # the identifier is the set's name, upper-cased
         path = bpy.path.abspath(self.filepath)
         options = FitOptions(
             markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
             lowpass=self.lowpass, clamp=self.clamp,
             static=bpy.path.abspath(self.static) if self.static else None,
             marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None,
-            hips=None if self.hips == "default" else self.hips,
+            hips=None if self.hips == "DEFAULT" else self.hips.lower(),
             functional_trial=(bpy.path.abspath(self.functional_trial)
                               if self.functional_trial else None))
         _, result = import_recording(context.scene, path, options,

@@ -225,10 +225,10 @@ def test_the_marker_set_dropdown_offers_every_set_and_fits_by_it(scene):
 
     operator = bpy.ops.arms_animation.import_recording.get_rna_type()
     items = [item.identifier for item in operator.properties["markers"].enum_items]
-    assert items == ["auto", *MARKER_SETS, "FILE"]
+    assert items == ["AUTO", *(name.upper() for name in MARKER_SETS), "FILE"]
     labels = [item.name for item in operator.properties["markers"].enum_items]
     assert labels[1:-1] == [s.label for s in MARKER_SETS.values()]
-    result = bpy.ops.arms_animation.import_recording(filepath=str(PIG), markers="plug-in-gait")
+    result = bpy.ops.arms_animation.import_recording(filepath=str(PIG), markers="PLUG-IN-GAIT")
     assert result == {"FINISHED"}
     (model,) = find_models(scene)
     assert report_of(model)["markers"] == "plug-in-gait"
@@ -280,7 +280,7 @@ def test_the_panel_says_how_many_joints_a_thin_fit_measured(scene):
     from arms_animation.addon.panel import VIEW3D_PT_arms_animation
 
     result = bpy.ops.arms_animation.import_recording(filepath=str(SAMPLES / "Gait.c3d"),
-                                                     markers="plug-in-gait")
+                                                     markers="PLUG-IN-GAIT")
     assert result == {"FINISHED"}
     log = drawn(VIEW3D_PT_arms_animation)
     assert "Joints measured: 3 of 15, all in 194 frames (the rest guessed)" in log
@@ -290,8 +290,8 @@ def test_the_import_measures_functional_hips_when_asked(scene):
     trial = SAMPLES / "FunctionalLHip.c3d"
     operator = bpy.ops.arms_animation.import_recording.get_rna_type()
     items = [item.identifier for item in operator.properties["hips"].enum_items]
-    assert items == ["default", "regression", "functional"]
-    result = bpy.ops.arms_animation.import_recording(filepath=str(trial), hips="functional",
+    assert items == ["DEFAULT", "REGRESSION", "FUNCTIONAL"]
+    result = bpy.ops.arms_animation.import_recording(filepath=str(trial), hips="FUNCTIONAL",
                                                      functional_trial=str(trial))
     assert result == {"FINISHED"}
     (model,) = find_models(scene)
