@@ -12,6 +12,7 @@ from bpy.props import (
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..core.marker_sets import MARKER_SETS
+from .options import enum_id
 from .properties import (
     clamp_property,
     filepath_property,
@@ -192,13 +193,14 @@ class ARMS_ANIMATION_OT_aim_camera(_Guarded, bpy.types.Operator):
         return {"FINISHED"}
 
 
-# The dropdown's items come from the core's table of marker sets: the identifier is the
-# name the fit takes, so a new set appears here without an edit.
+# The dropdown's items come from the core's table of marker sets, so a new set appears here
+# without an edit; FIT_NAMES turns the chosen identifier back into the name the fit takes.
 MARKER_SET_ITEMS = (
     ("AUTO", "Automatic", "Recognise the marker set from the labels"),
-    *((s.name.upper(), s.label, s.description) for s in MARKER_SETS.values()),
+    *((enum_id(s.name), s.label, s.description) for s in MARKER_SETS.values()),
     ("FILE", "Mapping file", "Your own mapping file (TOML)"),
 )
+FIT_NAMES = {"AUTO": "auto", **{enum_id(s.name): s.name for s in MARKER_SETS.values()}}
 
 
 # How the hip centres are made: the same choice as the command line's and the mapping file's.
@@ -245,6 +247,13 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
         name="Functional Trial", subtype="FILE_PATH", default="",
         description="With functional hip centres: a calibration trial of the same subject to "
                     "measure them over (empty: this recording)")
+    follow_camera: BoolProperty(name="Camera Follows", default=False,
+                                description="The scene camera follows the subject's pelvis, "
+                                            "looking the same way, instead of framing the "
+                                            "whole walkway")
+    trim: BoolProperty(name="Trim", default=False,
+                       description="Leave the frames where the whole body is out of view "
+                                   "out of the scene's range")
 
     @classmethod
     def poll(cls, context) -> bool:
@@ -259,7 +268,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             if markers is None:
                 return {"CANCELLED"}
         else:
-            markers = self.markers.lower()  # the identifier is the set's name, upper-cased
+            markers = FIT_NAMES[self.markers]
         path = bpy.path.abspath(self.filepath)
         options = FitOptions(
             markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
@@ -270,7 +279,8 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             functional_trial=(bpy.path.abspath(self.functional_trial)
                               if self.functional_trial else None))
         _, result = import_recording(context.scene, path, options,
-                                     show_markers=self.show_markers, z_up=self.z_up)
+                                     show_markers=self.show_markers, z_up=self.z_up,
+                                     follow_camera=self.follow_camera, trim=self.trim)
         for warning in result.warnings:
             self.report({"WARNING"}, warning)
         vertical = result.animation.screen[1]

@@ -12,7 +12,7 @@ import pytest
 
 bpy = pytest.importorskip("bpy", reason="bpy is not installed")
 
-from arms_animation.addon.options import VIEWS, view_id  # noqa: E402
+from arms_animation.addon.options import VIEWS, enum_id  # noqa: E402
 from arms_animation.core.skeleton import NODES  # noqa: E402
 
 WIDTH, HEIGHT = 320, 240
@@ -69,7 +69,7 @@ def test_the_startup_scene_keeps_its_objects_and_the_camera_sees_the_figure(star
     model = find_model(scene)
     assert scene.camera.name.startswith("Arms Animation")
     for view in VIEWS:
-        scene.arms_animation.view = view_id(view)
+        scene.arms_animation.view = enum_id(view)
         assert bpy.ops.arms_animation.aim_camera() == {"FINISHED"}
         for frame in (1, 67, 125):
             scene.frame_set(frame)
