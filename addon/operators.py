@@ -203,6 +203,16 @@ MARKER_SET_ITEMS = (
 FIT_NAMES = {"AUTO": "auto", **{enum_id(s.name): s.name for s in MARKER_SETS.values()}}
 
 
+# How the hip centres are made: the same choice as the command line's and the mapping file's.
+HIP_ITEMS = (
+    ("DEFAULT", "Marker Set's", "The mapping file's choice, else the marker set's rule "
+                                "(OptiTrack's clusters: functional)"),
+    ("REGRESSION", "Regression", "The marker set's rule (Davis 1991, Harrington 2007 ...)"),
+    ("FUNCTIONAL", "Functional", "From the pelvis and thigh markers' motion (SCoRE, Ehrig "
+                                 "2006, or a sphere fit)"),
+)
+
+
 class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHelper):
     """Fit a C3D recording with the 15-joint model and key it onto a new armature"""
 
@@ -232,6 +242,11 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
     z_up: BoolProperty(name="Y-up Lab to Z-up", default=False,
                        description="Turn a lab whose vertical is +Y (as the fit found it) Z-up: "
                                    "+90 degrees about X on the model's object")
+    hips: EnumProperty(name="Hip Centres", items=HIP_ITEMS, default="DEFAULT")
+    functional_trial: StringProperty(
+        name="Functional Trial", subtype="FILE_PATH", default="",
+        description="With functional hip centres: a calibration trial of the same subject to "
+                    "measure them over (empty: this recording)")
     follow_camera: BoolProperty(name="Camera Follows", default=False,
                                 description="The scene camera follows the subject's pelvis, "
                                             "looking the same way, instead of framing the "
@@ -259,7 +274,10 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
             lowpass=self.lowpass, clamp=self.clamp,
             static=bpy.path.abspath(self.static) if self.static else None,
-            marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None)
+            marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None,
+            hips=None if self.hips == "DEFAULT" else self.hips.lower(),
+            functional_trial=(bpy.path.abspath(self.functional_trial)
+                              if self.functional_trial else None))
         _, result = import_recording(context.scene, path, options,
                                      show_markers=self.show_markers, z_up=self.z_up,
                                      follow_camera=self.follow_camera, trim=self.trim)

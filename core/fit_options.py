@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 
 from .errors import ArmsAnimationError
+from .mapping import HIPS
 
 MAX_DIAMETER = 0.1  # metres: no marker is 10 cm across; a larger value is a unit slip
 
@@ -33,7 +34,12 @@ class FitOptions:
     (PROCESSING's names -> mm or radians), over every other source;
     ``calibration``: the recording is a standing trial whose static offsets
     are computed; ``foot_flat``: the subject's foot-flat option, where static
-    offsets are computed (a calibration, or a static trial).
+    offsets are computed (a calibration, or a static trial);
+    ``hips``: ``functional`` (the hips from the pelvis and thigh markers'
+    motion), ``regression`` (the marker set's rule) or None (the mapping
+    file's choice; OptiTrack's clusters functional, others regression);
+    ``functional_trial``: a calibration trial of the same subject (a path or a
+    ``Recording``) to measure the functional hips over.
     """
 
     markers: str = "auto"
@@ -48,6 +54,8 @@ class FitOptions:
     measurements: Mapping[str, float] | None = None
     calibration: bool = False
     foot_flat: bool = False
+    hips: str | None = None
+    functional_trial: object = None  # str | os.PathLike | Recording | None
 
     def __post_init__(self) -> None:
         if not isinstance(self.markers, str) or not self.markers.strip():
@@ -69,6 +77,16 @@ class FitOptions:
         if not (_number(self.lowpass) and self.lowpass >= 0):
             raise ArmsAnimationError(f"low-pass cut-off {self.lowpass!r} must be a frequency "
                                      "in Hz >= 0 (0: no filter)", option="lowpass")
+        if self.hips is not None and self.hips not in HIPS:
+            raise ArmsAnimationError(f"hip centres {self.hips!r}: give one of "
+                                     f"{', '.join(HIPS)}", option="hips")
+        trial = self.functional_trial
+        if not (trial is None or isinstance(trial, str | os.PathLike) or hasattr(trial, "points")):
+            raise ArmsAnimationError(f"functional trial {trial!r} must be a path or a "
+                                     "recording", option="functional_trial")
+        if trial is not None and self.hips == "regression":
+            raise ArmsAnimationError("a functional trial is given but the hip centres are by "
+                                     "regression: ask for functional hips", option="hips")
         if not (self.subject is None or isinstance(self.subject, str | os.PathLike)):
             raise ArmsAnimationError(f"subject file {self.subject!r} must be a path",
                                      option="subject")
@@ -91,10 +109,7 @@ class FitOptions:
 
     def static_path(self) -> str | None:
         """The static trial as the report names it: its path."""
-        static = self.static
-        if static is None:
-            return None
-        return str(static.path) if hasattr(static, "path") else os.fspath(static)
+        return _path(self.static)
 
     def to_dict(self) -> dict:
         """Plain values for JSON: every option, the static trial by its path."""
@@ -103,11 +118,19 @@ class FitOptions:
         plain["subject"] = None if self.subject is None else os.fspath(self.subject)
         plain["measurements"] = (None if self.measurements is None
                                  else {k: float(v) for k, v in self.measurements.items()})
+        plain["functional_trial"] = _path(self.functional_trial)
         plain["fill_gaps"] = int(self.fill_gaps)
         plain["lowpass"] = float(self.lowpass)
         if self.marker_diameter is not None:
             plain["marker_diameter"] = float(self.marker_diameter)
         return plain
+
+
+def _path(source) -> str | None:
+    """A trial (a path or a ``Recording``) by its path; None for none."""
+    if source is None:
+        return None
+    return str(source.path) if hasattr(source, "path") else os.fspath(source)
 
 
 def _number(value) -> bool:

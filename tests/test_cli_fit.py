@@ -58,7 +58,8 @@ def test_joints_left_out_have_residual_minus_one(tmp_path, capsys):
     assert data["options"] == {"markers": "auto", "static": None, "marker_diameter": None,
                                "refine": True, "fill_gaps": 5, "lowpass": 6.0, "clamp": False,
                                "angles": True, "subject": None, "measurements": None,
-                               "calibration": False, "foot_flat": False}
+                               "calibration": False, "foot_flat": False, "hips": None,
+                               "functional_trial": None}
 
 
 @pytest.mark.parametrize("extra, words", [
