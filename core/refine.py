@@ -1,4 +1,4 @@
-"""Refine a fit: least-squares joint-centre error per frame, every frame at once.
+"""Refine a fit: least-squares joint-centre error per frame, in blocks of frames.
 
 Levenberg-Marquardt with the subject's offsets fixed and the root free (SPEC
 section 11): per frame 25 unknowns (the root's translation, a rotation of
@@ -6,7 +6,10 @@ each of the six ball joints, the flexion of each of the four hinges) against
 the 45 coordinates of the 15 measured centres. Each step turns a joint's
 whole subtree about the joint, so the Jacobian is a cross product per
 (joint, descendant) pair; the 25 x 25 normal equations of all frames are
-solved in one batched call. No Python loop runs over frames.
+solved in one batched call per block. Once the offsets are fixed each frame's
+problem is its own, so blocks of ``BLOCK`` frames give the same numbers as all
+frames at once while the working arrays (about 48 KB a frame) stay a fixed size
+at any length; no Python loop runs over single frames.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ BALLS = tuple(INDEX[n] for n in ("back", "neck", "left_hip", "right_hip", "left_
 HINGES = tuple(INDEX[n] for n in ("left_knee", "right_knee", "left_elbow", "right_elbow"))
 UNKNOWNS = 3 + 3 * len(BALLS) + len(HINGES)
 ITERATIONS = 4  # from the closed form: within 0.003 mm RMSE of 12 steps on the Plug-in Gait trial
+BLOCK = 1024  # frames solved together: ~50 MB of working arrays, as fast per frame as more
 X = np.array([1.0, 0.0, 0.0])
 
 
@@ -35,20 +39,28 @@ _BELOW = {i: np.isin(np.arange(len(NODES)), _descendants(i)).astype(float)
 
 
 def refine(articulations: np.ndarray, root: np.ndarray, measured: np.ndarray,
-           node_offsets: np.ndarray, iterations: int = ITERATIONS):
+           node_offsets: np.ndarray, iterations: int = ITERATIONS, block: int | None = None):
     """Better articulations and root for the frames the closed form fitted; NaN stays NaN."""
     art_out, root_out = articulations.copy(), root.copy()
     rows = np.flatnonzero(np.isfinite(root).all(axis=1))
-    if not len(rows):
-        return art_out, root_out
-    art, t = articulations[rows].copy(), root[rows].copy()
-    target = measured[rows]
+    block = BLOCK if block is None else block
+    for start in range(0, len(rows), block):
+        these = rows[start : start + block]
+        art_out[these], root_out[these] = _refine_block(
+            articulations[these], root[these], measured[these], node_offsets, iterations)
+    return art_out, root_out
+
+
+def _refine_block(art, t, target, node_offsets, iterations):
+    """Levenberg-Marquardt on frames that all have a root: each frame its own problem."""
+    start_art = art
+    art, t = art.copy(), t.copy()
     unknown = ~np.isfinite(art).all(axis=2)
     art[unknown] = (1.0, 0.0, 0.0, 0.0)
-    start, _ = evaluate(articulations[rows], node_offsets, root[rows])
+    start, _ = evaluate(start_art, node_offsets, t)
     weight = (np.isfinite(target).all(axis=2) & np.isfinite(start).all(axis=2)).astype(float)
     target = np.where(weight[..., None] > 0, target, 0.0)
-    damping = np.full(len(rows), 1e-3)
+    damping = np.full(len(t), 1e-3)
     place, turn = evaluate(art, node_offsets, t)
     cost = _cost(place, target, weight)
     for _ in range(iterations):
@@ -68,8 +80,7 @@ def refine(articulations: np.ndarray, root: np.ndarray, measured: np.ndarray,
                                                      new_cost[better])
         damping = np.where(better, damping / 3.0, damping * 4.0)
     art[unknown] = np.nan
-    art_out[rows], root_out[rows] = art, t
-    return art_out, root_out
+    return art, t
 
 
 def _cost(place, target, weight):
