@@ -1,19 +1,20 @@
-"""Batch throughput: 200 copies of the Plug-in Gait trial, ``--jobs 1`` against ``--jobs 2``.
+"""Batch speed-up: copies of the Plug-in Gait trial, ``--jobs 2`` against ``--jobs 1``.
 
-Run: ``python benchmarks/batch_speed.py [COPIES]``. Both runs go through the
-batch runner and its real worker (read, fit, write C3D and report JSON), in
-this one run, so the ratio holds on a busy machine. Each figure is the best of
-three interleaved runs with joblib's worker processes already started (as in
-any batch longer than a few files); the first, cold run (start-up included) is
-printed too, and so is the ratio of pure-Python CPU work of the same size
-through the same runner: the most a run on a busy machine can show. Target: jobs 2
-at least 1.5x the throughput of jobs 1 (this machine has 2 cores).
+Run: ``python benchmarks/batch_speed.py [COPIES ...]`` (default 20 50 200). Both
+go through the batch runner and its real worker (read, fit, write C3D and
+report JSON), each run whole: the workers' start is inside the figure, as a
+user meets it. Runs interleave (jobs 1, jobs 2, ...) so a burst of load hits
+both alike; the figure is the median of the per-pair ratios, with their range.
+Also printed: the same ratio for pure-Python CPU work of one fit's size, the
+most this run's cores could give. Target: jobs 2 at least 1.6x jobs 1 from 50
+files (this machine has 2 cores).
 """
 
 from __future__ import annotations
 
 import os
 import shutil
+import statistics
 import sys
 import tempfile
 import time
@@ -23,17 +24,17 @@ from timing import verdict
 
 from arms_animation.cli import batch
 
-REPEATS = 3
+PAIRS = 3
+TARGET, FROM = 1.6, 50
 SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / \
     "PiG_Motion-FlatFoot-Full.c3d"
 
 
-def one_run(files: list[Path], out: Path, jobs: int) -> float:
+def one_run(files: list[Path], out: Path, jobs: int, work=None) -> float:
     shutil.rmtree(out, ignore_errors=True)
     out.mkdir()
-    worker = batch.fit_worker(out)
     start = time.perf_counter()
-    rows = batch.run_batch(files, worker, jobs=jobs)
+    rows = batch.run_batch(files, work or batch.fit_worker(out), jobs=jobs)
     seconds = time.perf_counter() - start
     failed = [row for row in rows if row["status"] != batch.FITTED]
     if failed:
@@ -49,47 +50,42 @@ def burn(file: Path) -> dict:
     return {"frames": total % 7}
 
 
-def calibration(files: list[Path]) -> float:
-    """Throughput ratio of ``burn`` at jobs 2 against jobs 1: the ceiling on this run's ratio."""
-    batch.run_batch(files[:4], burn, jobs=2)  # workers started
-    times = {jobs: min(timed(lambda j=jobs: batch.run_batch(files, burn, jobs=j))
-                       for _ in range(REPEATS)) for jobs in (1, 2)}
-    return times[1] / times[2]
+def ratios(files: list[Path], out: Path, work=None) -> tuple[list[float], list[float]]:
+    """Per interleaved pair: seconds at jobs 1, and the ratio jobs 1 / jobs 2."""
+    serial, ratio = [], []
+    for _ in range(PAIRS):
+        one = one_run(files, out, 1, work)
+        two = one_run(files, out, 2, work)
+        serial.append(one)
+        ratio.append(one / two)
+    return serial, ratio
 
 
-def timed(fn) -> float:
-    start = time.perf_counter()
-    fn()
-    return time.perf_counter() - start
+def spread(values: list[float]) -> str:
+    return f"{statistics.median(values):.2f}x ({min(values):.2f}-{max(values):.2f})"
 
 
 def main() -> None:
-    copies = int(sys.argv[1]) if len(sys.argv) > 1 else 200
+    sizes = [int(a) for a in sys.argv[1:]] or [20, 50, 200]
     if not SAMPLE.exists():
         sys.exit(f"{SAMPLE} is absent: nothing to measure")
+    print(f"copies of {SAMPLE.name}, {os.cpu_count()} cores, load average "
+          f"{os.getloadavg()[0]:.1f}; median of {PAIRS} interleaved pairs (range)")
     with tempfile.TemporaryDirectory() as folder:
         data = Path(folder) / "data"
         data.mkdir()
         files = []
-        for i in range(copies):
+        for i in range(max(sizes)):
             files.append(data / f"trial{i:03d}.c3d")
             shutil.copy(SAMPLE, files[-1])
         out = Path(folder) / "out"
-        cold = one_run(files, out, 2)  # joblib's worker processes start here
-        runs = {1: [], 2: []}
-        for _ in range(REPEATS):  # interleaved, so a burst of load hits both alike
-            for jobs in (1, 2):
-                runs[jobs].append(one_run(files, out, jobs))
-        serial, parallel = min(runs[1]), min(runs[2])
-        ceiling = calibration(files)
-    ratio = serial / parallel
-    print(f"{copies} copies of {SAMPLE.name}, {os.cpu_count()} cores")
-    print(f"--jobs 1: {serial:.2f} s, {copies / serial:.1f} files/s")
-    print(f"--jobs 2: {parallel:.2f} s, {copies / parallel:.1f} files/s "
-          f"(cold start {cold:.2f} s, {serial / cold:.2f}x)")
-    print(f"throughput jobs 2 / jobs 1: {ratio:.2f}x (target >= 1.5x: {verdict(ratio >= 1.5)})")
-    print(f"the same for pure CPU work of the same size: {ceiling:.2f}x (what this machine's "
-          f"cores gave in parallel during this run; load average {os.getloadavg()[0]:.1f})")
+        for size in sizes:
+            serial, ratio = ratios(files[:size], out)
+            ceiling = ratios(files[:size], out, burn)[1]
+            met = statistics.median(ratio) >= TARGET if size >= FROM else True
+            target = f"target >= {TARGET}x: {verdict(met)}" if size >= FROM else "no target"
+            print(f"{size:4d} files: --jobs 1 {statistics.median(serial):.2f} s; --jobs 2 "
+                  f"speed-up {spread(ratio)}  {target}; pure CPU work {spread(ceiling)}")
 
 
 if __name__ == "__main__":

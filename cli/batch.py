@@ -2,7 +2,7 @@
 
 A worker takes one file and returns its summary row, and never raises, so one
 bad file is one bad line and the others go on. The same rows come back from
-joblib's processes on this machine or from a Dask cluster (a lab's whole
+worker processes on this machine or from a Dask cluster (a lab's whole
 database, with no change of code), and end in ``OUT/summary.csv``.
 """
 
@@ -12,9 +12,12 @@ import csv
 import functools
 import glob
 import io
+import multiprocessing
 import os
 import sys
 from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from ..core.errors import ArmsAnimationError
@@ -99,7 +102,7 @@ def run_batch(files: Sequence[Path], work: Worker, *, jobs: int = 1,
     if jobs == 0 or jobs < -1:
         raise ArmsAnimationError(f"jobs {jobs}: give a number of processes >= 1, or -1 for "
                                  "one per core", option="jobs")
-    rows = _on_dask(files, work, scheduler) if scheduler else _on_joblib(files, work, jobs)
+    rows = _on_dask(files, work, scheduler) if scheduler else _on_processes(files, work, jobs)
     done: dict[str, dict] = {}
     for row in rows:
         done[row["file"]] = row
@@ -108,33 +111,53 @@ def run_batch(files: Sequence[Path], work: Worker, *, jobs: int = 1,
     return [done.get(str(file)) or safely(_lost, file) for file in files]
 
 
-def _on_joblib(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[dict]:
+def _on_processes(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[dict]:
+    """The rows from ``jobs`` worker processes, started once for the whole batch.
+
+    Starting a fresh interpreter that imports numpy and the fit costs 1-3 s a
+    worker (joblib's loky did that): more than 50 files' fits. Where the system
+    can, the workers are forked from this process with the fit already imported
+    (70 ms for two); elsewhere they are spawned and import it once each.
+    """
     if jobs == 1:  # no process to start: the same rows, in this process
         yield from (safely(work, file) for file in files)
         return
-    try:
-        from joblib import Parallel, delayed
-    except ImportError:
-        raise ArmsAnimationError("fitting a batch in parallel needs joblib: pip install "
-                                 "'arms-animation[batch]'") from None
+    jobs = (os.cpu_count() or 1) if jobs == -1 else jobs
+    context, initializer = _start_method()
     pending = {str(file): file for file in files}
     alone = False  # after a round that finished nothing: run the next file by itself
     while pending:
         group = list(pending.values())[:1] if alone else list(pending.values())
         finished = 0
         try:
-            parallel = Parallel(n_jobs=jobs, return_as="generator_unordered")  # joblib >= 1.4
-            for row in parallel(delayed(safely)(work, file) for file in group):
-                pending.pop(row["file"], None)
-                finished += 1
-                yield row
+            with ProcessPoolExecutor(min(jobs, len(group)), mp_context=context,
+                                     initializer=initializer) as pool:
+                futures = [pool.submit(safely, work, file) for file in group]
+                for future in as_completed(futures):
+                    row = future.result()
+                    pending.pop(row["file"], None)
+                    finished += 1
+                    yield row
             alone = False
-        except Exception as error:  # a worker process died: out of memory, a crash in C code
+        except BrokenProcessPool as error:  # a worker died: out of memory, a crash in C code
             if alone:  # that file, by itself, took its process down
                 file = pending.pop(str(group[0]))
                 yield safely(_raiser(RuntimeError(f"the process fitting it died ({error})")),
                              file)
             alone = not alone and finished == 0
+
+
+def _start_method():
+    """Fork where it is the system's own way (Linux), with the fit imported first; else spawn."""
+    if sys.platform.startswith("linux"):
+        _import_the_fit()
+        return multiprocessing.get_context("fork"), None
+    return multiprocessing.get_context("spawn"), _import_the_fit
+
+
+def _import_the_fit() -> None:
+    from ..core import fit  # noqa: F401
+    from ..core.writers import c3d  # noqa: F401
 
 
 def _on_dask(files: Sequence[Path], work: Worker, address: str) -> Iterator[dict]:
