@@ -96,9 +96,12 @@ def safely(work: Worker, file: Path) -> dict:
 
 
 def run_batch(files: Sequence[Path], work: Worker, *, jobs: int = 1,
-              scheduler: str | None = None,
+              scheduler=None,
               progress: Callable[[int, int, dict], None] | None = None) -> list[dict]:
-    """Every file's row, in the order given; ``progress(done, total, row)`` as each finishes."""
+    """Every file's row, in the order given; ``progress(done, total, row)`` as each finishes.
+
+    ``scheduler``: a Dask scheduler's address, or a client connected to one.
+    """
     if jobs == 0 or jobs < -1:
         raise ArmsAnimationError(f"jobs {jobs}: give a number of processes >= 1, or -1 for "
                                  "one per core", option="jobs")
@@ -160,18 +163,32 @@ def _import_the_fit() -> None:
     from ..core.writers import c3d  # noqa: F401
 
 
-def _on_dask(files: Sequence[Path], work: Worker, address: str) -> Iterator[dict]:
+CONNECT_SECONDS = 5.0  # the longest a batch waits for its scheduler (less if Dask's config says)
+
+
+def connect(address: str):
+    """A Dask client of the scheduler at ``address``, or one line saying it cannot be reached."""
     try:
-        from dask.distributed import Client, as_completed
+        import dask
+        from dask.distributed import Client
+        from dask.utils import parse_timedelta
     except ImportError:
         raise ArmsAnimationError("a Dask scheduler needs dask.distributed: pip install "
                                  "'arms-animation[batch]'") from None
+    configured = parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"), "s")
     try:
-        client = Client(address)  # waits distributed.comm.timeouts.connect (dask config)
+        return Client(address, timeout=min(configured, CONNECT_SECONDS))
     except (OSError, TimeoutError, ValueError) as error:
         raise ArmsAnimationError(f"{address}: cannot reach the Dask scheduler ({error})",
                                  option="scheduler") from None
-    return _collect(client, files, work, as_completed)
+
+
+def _on_dask(files: Sequence[Path], work: Worker, scheduler) -> Iterator[dict]:
+    """The rows from a Dask cluster: ``scheduler`` its address, or a client of it."""
+    from dask.distributed import as_completed as arrived
+
+    client = connect(scheduler) if isinstance(scheduler, str) else scheduler
+    return _collect(client, files, work, arrived)
 
 
 def _collect(client, files: Sequence[Path], work: Worker, as_completed) -> Iterator[dict]:
@@ -222,8 +239,9 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
     """
     files = recordings(patterns)
     outputs(files, check_output_dir(out_dir, option="output_dir"))  # clashes: before any work
+    cluster = connect(scheduler) if scheduler else None  # unreachable: nothing made
     folder = prepare(out_dir)
-    rows = run_batch(files, work_for(folder), jobs=jobs, scheduler=scheduler,
+    rows = run_batch(files, work_for(folder), jobs=jobs, scheduler=cluster,
                      progress=lambda done, total, row: print(line(done, total, row), flush=True))
     summary = folder / SUMMARY
     write_summary(rows, summary)
