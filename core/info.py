@@ -1,7 +1,10 @@
 """``info``: summarise any C3D file (ours or a real recording), as text or as JSON.
 
-Built on :func:`.c3d.read_c3d`; each point's coordinate range is in the
-file's own units for its type (markers in POINT:UNITS, angles in degrees ...).
+A file is summarised as it is read, a few megabytes of frames at a time, so
+neither its time nor its memory grows past a plain read's at any length (a
+``Recording`` already in memory is summarised by :func:`summarise`). Each
+point's coordinate range is in the file's own units for its type (markers in
+POINT:UNITS, angles in degrees ...).
 """
 
 from __future__ import annotations
@@ -12,7 +15,8 @@ from fnmatch import fnmatchcase
 
 import numpy as np
 
-from .c3d.reader import METRES, TYPES, Recording, read_c3d
+from .c3d.data import point_ranges
+from .c3d.reader import METRES, TYPES, Recording, describe, unique_labels
 from .errors import ArmsAnimationError
 
 _PLURAL = {"marker": "markers", "angle": "angles", "force": "forces", "moment": "moments",
@@ -55,11 +59,7 @@ class C3DSummary:
 
 def summarise(rec: Recording, pattern: str | None = None) -> C3DSummary:
     """Ranges of the points whose label matches ``pattern`` (a glob, case-insensitive)."""
-    chosen = [k for k, lab in enumerate(rec.labels)
-              if pattern is None or fnmatchcase(lab.upper(), pattern.upper())]
-    if pattern is not None and not chosen:
-        raise ArmsAnimationError(f"{rec.path}: no point label matches {pattern!r} "
-                                 f"({len(rec.labels)} points)", option="points")
+    chosen = _chosen(rec.path, rec.labels, pattern)
     xyz = rec.points[:, chosen]
     scale = np.array([1.0 / METRES[rec.point_units] if rec.types[k] == "marker" else 1.0
                       for k in chosen])
@@ -67,19 +67,47 @@ def summarise(rec: Recording, pattern: str | None = None) -> C3DSummary:
     only = np.where(valid[..., None], xyz, np.nan)
     lo = np.fmin.reduce(only, axis=0, initial=np.nan) * scale[:, None]  # NaN: none valid
     hi = np.fmax.reduce(only, axis=0, initial=np.nan) * scale[:, None]
-    counts, lo, hi = valid.sum(axis=0).tolist(), lo.tolist(), hi.tolist()
-    points = tuple(
-        PointSummary(rec.labels[k], rec.descriptions[k], rec.types[k], rec.units[k], n,
-                     tuple(lo[i]) if n else None, tuple(hi[i]) if n else None)
-        for i, (k, n) in enumerate(zip(chosen, counts, strict=True)))
-    return C3DSummary(rec.path, rec.frames, rec.first_frame, rec.rate, rec.point_units, points,
-                      len(rec.labels), rec.analog_labels, rec.analog_units, rec.analog_rate,
-                      rec.warnings)
+    return _summary(rec.path, rec.frames, rec.first_frame, rec.rate, rec.point_units,
+                    rec.labels, rec.descriptions, rec.types, rec.units, chosen,
+                    valid.sum(axis=0), lo, hi, rec.analog_labels, rec.analog_units,
+                    rec.analog_rate, rec.warnings)
 
 
 def read_summary(path: str | os.PathLike, pattern: str | None = None) -> C3DSummary:
-    """Read ``path`` and summarise it (see :func:`summarise`)."""
-    return summarise(read_c3d(path), pattern)
+    """The summary of the file at ``path``, read in blocks of frames (see :func:`summarise`)."""
+    s, fields, _, warnings = describe(path)
+    labels = tuple(unique_labels(list(fields["labels"]), []))
+    chosen = _chosen(fields["path"], labels, pattern)
+    try:
+        counts, lo, hi = point_ranges(s, np.ones(s.point_count), chosen, warnings)
+    except OSError as exc:
+        raise ArmsAnimationError(f"{s.path}: cannot be read ({exc.strerror or exc})") from None
+    labels = tuple(unique_labels(list(fields["labels"]), warnings))  # its warning, in order
+    return _summary(fields["path"], s.frame_count, fields["first_frame"], fields["rate"],
+                    fields["point_units"], labels, fields["descriptions"], fields["types"],
+                    fields["units"], chosen, counts, lo, hi, fields["analog_labels"],
+                    fields["analog_units"], fields["analog_rate"], tuple(warnings))
+
+
+def _chosen(path: str, labels: tuple[str, ...], pattern: str | None) -> list[int]:
+    chosen = [k for k, lab in enumerate(labels)
+              if pattern is None or fnmatchcase(lab.upper(), pattern.upper())]
+    if pattern is not None and not chosen:
+        raise ArmsAnimationError(f"{path}: no point label matches {pattern!r} "
+                                 f"({len(labels)} points)", option="points")
+    return chosen
+
+
+def _summary(path, frames, first_frame, rate, point_units, labels, descriptions, types,
+             units, chosen, counts, lo, hi, analog_labels, analog_units, analog_rate,
+             warnings) -> C3DSummary:
+    counts, lo, hi = np.asarray(counts).tolist(), np.asarray(lo).tolist(), np.asarray(hi).tolist()
+    points = tuple(
+        PointSummary(labels[k], descriptions[k], types[k], units[k], n,
+                     tuple(lo[i]) if n else None, tuple(hi[i]) if n else None)
+        for i, (k, n) in enumerate(zip(chosen, counts, strict=True)))
+    return C3DSummary(path, int(frames), first_frame, rate, point_units, points, len(labels),
+                      analog_labels, analog_units, analog_rate, tuple(warnings))
 
 
 def summary_json(s: C3DSummary) -> dict:

@@ -122,3 +122,28 @@ def _analog(s: C3DStructure, raw: np.ndarray, scaling, out: np.ndarray) -> None:
     out[...] = values.reshape(-1, s.analog_channels)
     out -= offset
     out *= scale
+
+
+def point_ranges(s: C3DStructure, factors: np.ndarray, chosen: np.ndarray,
+                 warnings: list[str]):
+    """Per chosen point: valid samples, and the (3,) minimum and maximum over them times
+    ``factors``, NaN where none is valid; read chunk by chunk, never the whole data."""
+    _analog_scaling(s, s.analog_channels, warnings)  # its warnings, as a read gives them
+    chosen = np.asarray(chosen, dtype=int)
+    count = np.zeros(len(chosen), dtype=np.int64)
+    low = np.full((len(chosen), 3), np.nan)
+    high = np.full((len(chosen), 3), np.nan)
+    factors = (np.asarray(factors, dtype=np.float64) *
+               (1.0 if s.is_float else abs(s.scale)))[None, chosen, None]
+    with np.errstate(invalid="ignore", over="ignore"):
+        for _, raw in _chunks(s):
+            block = raw[:, : 4 * s.point_count].reshape(raw.shape[0], s.point_count, 4)
+            block = block[:, chosen]
+            xyz = block[:, :, :3] * factors
+            invalid = validity(block[:, :, 3], s.is_float) < 0
+            invalid |= ~np.isfinite(xyz).all(axis=2)
+            xyz[invalid] = np.nan
+            count += raw.shape[0] - invalid.sum(axis=0)
+            low = np.fmin(low, np.fmin.reduce(xyz, axis=0, initial=np.nan))
+            high = np.fmax(high, np.fmax.reduce(xyz, axis=0, initial=np.nan))
+    return count, low, high

@@ -169,6 +169,19 @@ def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording
     ``zero_is_gap``: an exact (0, 0, 0) is an invalid sample (systems that mark gaps so);
     by default it is a valid point at the origin.
     """
+    s, fields, to_metres, warnings = describe(path)
+    try:
+        xyz, residuals, analog = read_data(s, to_metres, zero_is_gap, warnings)
+    except OSError as exc:
+        raise ArmsAnimationError(f"{s.path}: cannot be read ({exc.strerror or exc})") from None
+    labels = tuple(_unique(list(fields.pop("labels")), warnings))
+    return Recording(labels=labels, points=xyz, residuals=residuals, analog=analog,
+                     warnings=tuple(warnings), **fields)
+
+
+def describe(path: str | os.PathLike):
+    """Everything of a recording but its data: ``(structure, Recording fields, each point's
+    factor to metres, warnings so far)``; the labels still as the file has them."""
     s = inspect_c3d(path)
     warnings = list(s.warnings)
     n, channels = s.point_count, s.analog_channels
@@ -181,10 +194,6 @@ def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording
     point_units = _point_units(units_p, warnings if n else [])
     types, units = _types_and_units(s, used_labels, point_units)
     to_metres = np.array([METRES[point_units] if t == "marker" else 1.0 for t in types])
-    try:
-        xyz, residuals, analog = read_data(s, to_metres, zero_is_gap, warnings)
-    except OSError as exc:
-        raise ArmsAnimationError(f"{s.path}: cannot be read ({exc.strerror or exc})") from None
 
     analog_labels = _labels(s, "ANALOG", channels)
     analog_units = [u.strip() for u in _strings(s, "ANALOG", "UNITS")[:channels]]
@@ -192,17 +201,21 @@ def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording
 
     parameters = {g: {name: par.value() for name, par in group.items()}
                   for g, group in s.parameters.items()}
-    return Recording(
-        path=s.path, labels=tuple(_unique(used_labels, warnings)),
+    fields = dict(
+        path=s.path, labels=tuple(used_labels),
         descriptions=tuple(descriptions), types=tuple(types), units=tuple(units),
         point_units=point_units, rate=float(s.rate), first_frame=s.first_frame,
-        points=xyz, residuals=residuals, analog=analog,
         analog_labels=tuple(analog_labels), analog_units=tuple(analog_units),
         analog_rate=float(s.rate * s.analog_samples) if channels else 0.0,
         parameters=parameters,
         x_screen=_first_string(s, "POINT", "X_SCREEN") or "+X",
-        y_screen=_first_string(s, "POINT", "Y_SCREEN") or "+Z",
-        warnings=tuple(warnings))
+        y_screen=_first_string(s, "POINT", "Y_SCREEN") or "+Z")
+    return s, fields, to_metres, warnings
+
+
+def unique_labels(labels: list[str], warnings: list[str]) -> list[str]:
+    """The labels as a ``Recording`` has them (duplicates suffixed, a warning said)."""
+    return _unique(labels, warnings)
 
 
 __all__ = ["Recording", "read_c3d", "TYPES"]
