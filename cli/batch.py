@@ -168,6 +168,7 @@ CONNECT_SECONDS = 5.0  # the longest a batch waits for its scheduler (less if Da
 
 def connect(address: str):
     """A Dask client of the scheduler at ``address``, or one line saying it cannot be reached."""
+    _probe(address)
     try:
         import dask
         from dask.distributed import Client
@@ -178,9 +179,28 @@ def connect(address: str):
     configured = parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"), "s")
     try:
         return Client(address, timeout=min(configured, CONNECT_SECONDS))
-    except (OSError, TimeoutError, ValueError) as error:
+    except Exception as error:  # not a scheduler at all: garbage for a handshake, say
         raise ArmsAnimationError(f"{address}: cannot reach the Dask scheduler ({error})",
                                  option="scheduler") from None
+
+
+def _probe(address: str) -> None:
+    """Refuse at once a TCP address where nothing listens (Dask would retry until its timeout)."""
+    import socket
+    from urllib.parse import urlsplit
+
+    try:
+        where = urlsplit(address if "://" in address else f"tcp://{address}")
+        host, port = where.hostname, where.port
+    except ValueError:
+        return  # Dask says what is wrong with it
+    if where.scheme not in ("tcp", "tls") or not host or not port:
+        return
+    try:
+        socket.create_connection((host, port), timeout=CONNECT_SECONDS).close()
+    except OSError as error:
+        raise ArmsAnimationError(f"{address}: cannot reach the Dask scheduler "
+                                 f"({error.strerror or error})", option="scheduler") from None
 
 
 def _on_dask(files: Sequence[Path], work: Worker, scheduler) -> Iterator[dict]:
