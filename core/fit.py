@@ -69,10 +69,13 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
             f"the static trial {static.path} gives the marker set {static_centres.marker_set}, "
             f"the recording {recording.path} {centres.marker_set}: the offsets taken from it may "
             "not fit this recording")))
-    result = fit_centres(centres, recording.rate, first_frame=recording.first_frame,
-                         screen=(recording.x_screen, centres.up or recording.y_screen),
-                         name=recording.path, static=static_centres, options=options)
-    return replace(result, animation=replace(result.animation, events=recording.events()))
+    name, rate, first_frame, events = (recording.path, recording.rate, recording.first_frame,
+                                       recording.events())
+    screen = (recording.x_screen, centres.up or recording.y_screen)
+    del recording, static  # a file read here is let go: its points are 2x the file's size
+    result = fit_centres(centres, rate, first_frame=first_frame, screen=screen, name=name,
+                         static=static_centres, options=options)
+    return replace(result, animation=replace(result.animation, events=events))
 
 
 def _recording(source) -> Recording:
