@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import struct
 import warnings
 from pathlib import Path
@@ -95,6 +96,7 @@ def test_gait_is_in_metres_with_labels_descriptions_and_analogs():
     assert len(rec.analog_labels) == 28 and rec.y_screen == "+Z"
     # Gait.c3d names four knee/ankle markers twice: the second use gets a suffix.
     assert "RKNE_2" in rec.labels and any("made unique" in w for w in rec.warnings)
+    assert rec.base_labels[rec.labels.index("RKNE_2")] == "RKNE"  # as the file wrote it
 
 
 def test_plug_in_gait_outputs_have_their_own_types_and_units():
@@ -119,7 +121,7 @@ def test_dynamic_sample_is_not_misaligned_and_is_y_up():
     asis = rec.point("r asis")
     assert np.isfinite(asis).all(axis=1).sum() == 280  # as the c3d package reads it
     assert 0.870 < np.nanmin(asis[:, 1]) < np.nanmax(asis[:, 1]) < 0.940
-    assert rec.y_screen == "+Z"  # it has no POINT:Y_SCREEN: SPEC's default, read as it is
+    assert rec.y_screen is None and rec.x_screen is None  # as found: the file has neither
     assert any("POINT:UNITS" in w for w in rec.warnings)
 
 
@@ -424,3 +426,19 @@ def test_a_description_into_the_next_record_or_a_pointer_into_the_data_is_tolera
     rec = _reads_right(_patch(path, "pointer.c3d", (last + 2 + nchars, "H", 4000)), pos,
                        "would lie in the data")
     assert rec.labels[0] == "BACK"
+
+
+def test_events_come_as_frame_numbers_and_angles_in_degrees():
+    rec = read_c3d(SAMPLES / "PiG_Motion-FlatFoot-Full.c3d")
+    frames = rec.event_frames()
+    assert len(frames) == len(rec.events()) > 0
+    for (context, label, seconds), (c, lab, number) in zip(rec.events(), frames, strict=True):
+        assert (c, lab) == (context, label) and number == round(seconds * rec.rate) + 1
+    strikes = [n for c, lab, n in frames if lab == "Foot Strike"]
+    assert strikes and all(rec.first_frame <= n < rec.first_frame + rec.frames for n in strikes)
+    k = rec.labels.index("LKneeAngles")
+    assert rec.units[k] == "deg"
+    np.testing.assert_array_equal(rec.degrees("LKneeAngles"), rec.points[:, k])
+    in_radians = dataclasses.replace(rec, units=tuple("rad" if i == k else u
+                                                      for i, u in enumerate(rec.units)))
+    np.testing.assert_allclose(in_radians.degrees("lkneeangles"), np.degrees(rec.points[:, k]))

@@ -16,7 +16,7 @@ from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.fit import fit, fit_centres
 from arms_animation.core.fit_options import FitOptions
 from arms_animation.core.fit_report import Segment
-from arms_animation.core.joint_centres import JointCentres
+from arms_animation.core.marker_sets import JointCentres
 
 AT = skeleton.INDEX
 
