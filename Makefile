@@ -46,6 +46,9 @@ benchmark: $(VENV)/.installed
 	$(PY) benchmarks/core_speed.py
 	$(PY) benchmarks/joint_centres_speed.py
 	$(PY) benchmarks/blender_speed.py
+	$(PY) benchmarks/fit_memory.py
+	$(PY) benchmarks/batch_speed.py
+	$(PY) benchmarks/info_speed.py
 
 clean:
 	rm -rf $(OUT) build dist wheels

@@ -12,17 +12,17 @@ import csv
 import functools
 import glob
 import io
-import multiprocessing
 import os
 import sys
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..core.errors import ArmsAnimationError
-from ..core.fit_options import FitOptions
 from ..core.paths import check_output_dir, make_output_dir, write_atomic
+
+if TYPE_CHECKING:  # loaded by a batch that runs: other commands start without them
+    from ..core.fit_options import FitOptions
 
 COLUMNS = ("file", "status", "frames", "fitted_frames", "rmse_mm", "markers", "error")
 SUMMARY = "summary.csv"
@@ -125,6 +125,9 @@ def _on_processes(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[di
     if jobs == 1:  # no process to start: the same rows, in this process
         yield from (safely(work, file) for file in files)
         return
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
     jobs = (os.cpu_count() or 1) if jobs == -1 else jobs
     context, initializer = _start_method()
     pending = {str(file): file for file in files}
@@ -152,6 +155,8 @@ def _on_processes(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[di
 
 def _start_method():
     """Fork where it is the system's own way (Linux), with the fit imported first; else spawn."""
+    import multiprocessing
+
     if sys.platform.startswith("linux"):
         _import_the_fit()
         return multiprocessing.get_context("fork"), None
@@ -290,6 +295,8 @@ def from_args(args, options: FitOptions) -> int:
 
 def fit_worker(out_dir: Path, options: FitOptions | None = None) -> Worker:
     """The worker that fits one file into ``out_dir``: picklable, for processes and Dask."""
+    from ..core.fit_options import FitOptions
+
     return functools.partial(fit_file, out_dir=out_dir, options=options or FitOptions())
 
 

@@ -13,12 +13,15 @@ import math
 import os
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..core.errors import ArmsAnimationError
-from ..core.fit_options import FitOptions
-from ..core.fit_report import FitReport
 from ..core.marker_sets import MARKER_SETS
 from . import batch, fit_extras
+
+if TYPE_CHECKING:  # loaded when a fit runs: every other command starts without them
+    from ..core.fit_options import FitOptions
+    from ..core.fit_report import FitReport
 
 
 def add(commands) -> None:
@@ -87,6 +90,8 @@ def run(args: argparse.Namespace) -> int | None:
 
 
 def options_from(args: argparse.Namespace) -> FitOptions:
+    from ..core.fit_options import FitOptions
+
     """The fit's options as the command line gave them."""
     return FitOptions(markers=args.markers, static=args.static,
                       marker_diameter=args.marker_diameter, refine=args.refine,

@@ -10,7 +10,7 @@ from arms_animation.core import refine
 from arms_animation.core.c3d import read_c3d
 from arms_animation.core.fit import closed_form, fit
 from arms_animation.core.fit_options import FitOptions
-from arms_animation.core.joint_centres import joint_centres
+from arms_animation.core.marker_sets import joint_centres
 from arms_animation.core.subject import from_centres
 
 TRIAL = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"

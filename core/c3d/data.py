@@ -130,20 +130,25 @@ def point_ranges(s: C3DStructure, factors: np.ndarray, chosen: np.ndarray,
     ``factors``, NaN where none is valid; read chunk by chunk, never the whole data."""
     _analog_scaling(s, s.analog_channels, warnings)  # its warnings, as a read gives them
     chosen = np.asarray(chosen, dtype=int)
+    every = np.array_equal(chosen, np.arange(s.point_count))
     count = np.zeros(len(chosen), dtype=np.int64)
-    low = np.full((len(chosen), 3), np.nan)
-    high = np.full((len(chosen), 3), np.nan)
+    low = np.full((len(chosen), 3), np.inf)
+    high = np.full((len(chosen), 3), -np.inf)
     factors = (np.asarray(factors, dtype=np.float64) *
-               (1.0 if s.is_float else abs(s.scale)))[None, chosen, None]
+               (1.0 if s.is_float else abs(s.scale)))[chosen, None]
     with np.errstate(invalid="ignore", over="ignore"):
         for _, raw in _chunks(s):
             block = raw[:, : 4 * s.point_count].reshape(raw.shape[0], s.point_count, 4)
-            block = block[:, chosen]
-            xyz = block[:, :, :3] * factors
+            block = block if every else block[:, chosen]
             invalid = validity(block[:, :, 3], s.is_float) < 0
-            invalid |= ~np.isfinite(xyz).all(axis=2)
-            xyz[invalid] = np.nan
+            xyz = block[:, :, :3]
+            invalid |= ~np.isfinite(xyz.sum(axis=2))
             count += raw.shape[0] - invalid.sum(axis=0)
-            low = np.fmin(low, np.fmin.reduce(xyz, axis=0, initial=np.nan))
-            high = np.fmax(high, np.fmax.reduce(xyz, axis=0, initial=np.nan))
+            mask = invalid[:, :, None]
+            np.minimum(low, np.where(mask, np.inf, xyz).min(axis=0, initial=np.inf), out=low)
+            np.maximum(high, np.where(mask, -np.inf, xyz).max(axis=0, initial=-np.inf),
+                       out=high)
+    none = count == 0
+    low, high = low * factors, high * factors  # a scale is positive: the order holds
+    low[none], high[none] = np.nan, np.nan
     return count, low, high
