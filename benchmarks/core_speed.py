@@ -34,17 +34,28 @@ def per_joint_frame(fn, q: np.ndarray, repeats: int) -> float:
     return best(lambda: fn(q), repeats) / (q.shape[0] * JOINTS) * 1e9
 
 
+def cpu_spread(fn, q: np.ndarray, repeats: int) -> list[float]:
+    """CPU ns per joint-frame of each of ``repeats`` runs: time waiting for a core is not ours."""
+    times = []
+    for _ in range(repeats):
+        start = time.process_time()
+        fn(q)
+        times.append((time.process_time() - start) / (q.shape[0] * JOINTS) * 1e9)
+    return times
+
+
 def evaluator() -> None:
     offsets = anthropometry.offsets()
     fast, slow = {}, {}
-    for frames in (125, 10_000, 1_000_000):
-        fast[frames] = per_joint_frame(lambda q: model.positions(q, offsets),
-                                       random_articulations(frames), 3)
+    for frames in (125, 10_000, 12_288, 1_000_000):  # 12,288: three whole blocks of 4,096
+        runs = cpu_spread(lambda q: model.positions(q, offsets), random_articulations(frames),
+                          5 if frames > 100_000 else 51)
+        fast[frames] = float(np.median(runs))
+        print(f"vectorised evaluator, {frames:>9,} frames: {fast[frames]:8.1f} ns per "
+              f"joint-frame CPU, median ({min(runs):.1f}-{max(runs):.1f})")
     for frames in (125, 10_000):
         reference = model.HierarchicalModel(frames=frames)
         slow[frames] = per_joint_frame(reference.animate, random_articulations(frames), 1)
-    for frames, ns in fast.items():
-        print(f"vectorised evaluator, {frames:>9,} frames: {ns:8.1f} ns per joint-frame")
     for frames, ns in slow.items():
         print(f"recursive reference,  {frames:>9,} frames: {ns:8.1f} ns per joint-frame"
               f"  (vectorised is {ns / fast[frames]:.0f}x faster)")
