@@ -14,6 +14,7 @@ import glob
 import io
 import os
 import sys
+import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -266,8 +267,10 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
     outputs(files, check_output_dir(out_dir, option="output_dir"))  # clashes: before any work
     cluster = connect(scheduler) if scheduler else None  # unreachable: nothing made
     folder = prepare(out_dir)
+    started = time.time()
     rows = run_batch(files, work_for(folder), jobs=jobs, scheduler=cluster,
                      progress=lambda done, total, row: print(line(done, total, row), flush=True))
+    _sweep(folder, started)
     summary = folder / SUMMARY
     write_summary(rows, summary)
     failed = sum(row["status"] != FITTED for row in rows)
@@ -277,6 +280,22 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
               f"(listed in {summary})", file=sys.stderr)
         return 1
     return 0
+
+
+def _sweep(folder: Path, started: float) -> None:
+    """Remove the half-written files of workers that died during this batch.
+
+    Every output is written to a temporary file beside it and renamed when
+    whole; a process killed in between leaves the temporary file. Once every
+    row is in, no worker of this batch is writing, so one made since it began
+    is an orphan.
+    """
+    for leftover in folder.glob(".arms_*.tmp*"):
+        try:
+            if leftover.stat().st_mtime >= started - 1.0:
+                leftover.unlink()
+        except OSError:
+            pass  # gone already, or not ours to remove
 
 
 SINGLE_FILE = ("output", "report", "motion_out", "plot")

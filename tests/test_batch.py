@@ -142,3 +142,23 @@ def test_links_to_one_recording_are_fitted_under_their_own_names(tmp_path):
     assert [file.name for file in files] == ["p1.c3d", "p2.c3d"]
     assert [t.name for t in batch.outputs(files, tmp_path / "out").values()] == ["p1.c3d",
                                                                               "p2.c3d"]
+
+
+def die_while_writing_c(file, out_dir):
+    """A stand-in whose process dies on one file halfway through an atomic write."""
+    import os
+
+    if file.name == "c.c3d":
+        (out_dir / ".arms_x1y2z3.tmp.c3d").write_bytes(b"half a file")
+        os._exit(1)
+    return count_bytes(file, out_dir)
+
+
+def test_a_process_killed_while_writing_leaves_no_half_written_file(folder, tmp_path):
+    out = tmp_path / "out"
+    status = batch.run([str(folder)], out,
+                       lambda where: functools.partial(die_while_writing_c, out_dir=where),
+                       jobs=2)
+    assert status == 1
+    assert sorted(p.name for p in out.iterdir()) == ["a.json", "b.json", "d.json",
+                                                     batch.SUMMARY]
