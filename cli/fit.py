@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..core.errors import ArmsAnimationError
-from ..core.marker_sets import MARKER_SETS
 from . import batch, fit_extras
 
 if TYPE_CHECKING:  # loaded when a fit runs: every other command starts without them
@@ -32,7 +31,7 @@ def add(commands) -> None:
                    help="the fitted C3D file: our 15 joints in the recording's lab frame")
     p.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml",
                    help="which markers make the joint centres: auto (from the labels), a "
-                   f"marker set ({', '.join(MARKER_SETS)}), or a mapping file "
+                   "marker set " + _MarkerSets() + ", or a mapping file "
                    "(docs/marker-sets.md)")
     p.add_argument("--static", metavar="STATIC.c3d",
                    help="take the subject's offsets from this standing trial of the subject")
@@ -87,6 +86,32 @@ def run(args: argparse.Namespace) -> int | None:
     for line in lines:
         print(line)
     return None
+
+
+_NAMES = "{the marker sets}"  # where the names go
+
+
+class _MarkerSets(str):
+    """``(NAME, NAME ...)``: the marker-set table's names, looked up only when help is shown.
+
+    The table imports the joint-centre rules, which ``info`` and the other
+    commands never need; argparse fills a help string in with ``%`` when it
+    prints it, so the names are filled in then.
+    """
+
+    def __add__(self, other: str) -> _MarkerSets:
+        return _MarkerSets(str.__add__(self, other))
+
+    def __radd__(self, other: str) -> _MarkerSets:
+        return _MarkerSets(str.__add__(other, self))
+
+    def __mod__(self, params) -> str:
+        from ..core.marker_sets import MARKER_SETS
+
+        return str.__mod__(str(self).replace(_NAMES, f"({', '.join(MARKER_SETS)})"), params)
+
+    def __new__(cls, text: str = _NAMES) -> _MarkerSets:
+        return super().__new__(cls, text)
 
 
 def options_from(args: argparse.Namespace) -> FitOptions:

@@ -85,7 +85,8 @@ def test_fit_help_names_every_marker_set_and_a_vertical_only_mapping_fits(tmp_pa
 
     fit_parser = parser()._subparsers._group_actions[0].choices["fit"]
     (markers,) = [a for a in fit_parser._actions if a.dest == "markers"]
-    assert all(name in markers.help for name in MARKER_SETS)
+    shown = fit_parser._get_formatter()._expand_help(markers)  # the help as printed, unwrapped
+    assert all(name in shown for name in MARKER_SETS)
     mapping, out = tmp_path / "lab.toml", tmp_path / "fitted.c3d"
     mapping.write_text('up = "+Z"\n')
     assert main(["fit", str(trial), "--markers", str(mapping), "--output", str(out)]) == 0
