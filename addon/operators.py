@@ -12,6 +12,7 @@ from bpy.props import (
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..core.marker_sets import MARKER_SETS
+from .options import enum_id
 from .properties import (
     clamp_property,
     filepath_property,
@@ -192,13 +193,14 @@ class ARMS_ANIMATION_OT_aim_camera(_Guarded, bpy.types.Operator):
         return {"FINISHED"}
 
 
-# The dropdown's items come from the core's table of marker sets: the identifier is the
-# name the fit takes, so a new set appears here without an edit.
+# The dropdown's items come from the core's table of marker sets, so a new set appears here
+# without an edit; FIT_NAMES turns the chosen identifier back into the name the fit takes.
 MARKER_SET_ITEMS = (
-    ("auto", "Automatic", "Recognise the marker set from the labels"),
-    *((s.name, s.label, s.description) for s in MARKER_SETS.values()),
+    ("AUTO", "Automatic", "Recognise the marker set from the labels"),
+    *((enum_id(s.name), s.label, s.description) for s in MARKER_SETS.values()),
     ("FILE", "Mapping file", "Your own mapping file (TOML)"),
 )
+FIT_NAMES = {"AUTO": "auto", **{enum_id(s.name): s.name for s in MARKER_SETS.values()}}
 
 
 class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHelper):
@@ -209,7 +211,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
 
     filename_ext = ".c3d"
     filter_glob: StringProperty(default="*.c3d;*.C3D", options={"HIDDEN"})
-    markers: EnumProperty(name="Marker Set", items=MARKER_SET_ITEMS, default="auto")
+    markers: EnumProperty(name="Marker Set", items=MARKER_SET_ITEMS, default="AUTO")
     mapping: StringProperty(name="Mapping File", subtype="FILE_PATH", default="",
                             description="With Marker Set = Mapping file: the TOML mapping")
     refine: BoolProperty(name="Refine", default=False,
@@ -230,6 +232,13 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
     z_up: BoolProperty(name="Y-up Lab to Z-up", default=False,
                        description="Turn a lab whose vertical is +Y (as the fit found it) Z-up: "
                                    "+90 degrees about X on the model's object")
+    follow_camera: BoolProperty(name="Camera Follows", default=False,
+                                description="The scene camera follows the subject's pelvis, "
+                                            "looking the same way, instead of framing the "
+                                            "whole walkway")
+    trim: BoolProperty(name="Trim", default=False,
+                       description="Leave the frames where the whole body is out of view "
+                                   "out of the scene's range")
 
     @classmethod
     def poll(cls, context) -> bool:
@@ -244,7 +253,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             if markers is None:
                 return {"CANCELLED"}
         else:
-            markers = self.markers
+            markers = FIT_NAMES[self.markers]
         path = bpy.path.abspath(self.filepath)
         options = FitOptions(
             markers=markers, refine=self.refine, fill_gaps=self.fill_gaps,
@@ -252,7 +261,8 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
             static=bpy.path.abspath(self.static) if self.static else None,
             marker_diameter=self.marker_diameter / 1000 if self.marker_diameter else None)
         _, result = import_recording(context.scene, path, options,
-                                     show_markers=self.show_markers, z_up=self.z_up)
+                                     show_markers=self.show_markers, z_up=self.z_up,
+                                     follow_camera=self.follow_camera, trim=self.trim)
         for warning in result.warnings:
             self.report({"WARNING"}, warning)
         vertical = result.animation.screen[1]
