@@ -13,7 +13,6 @@ import subprocess
 import sys
 import time
 
-import numpy as np
 import pytest
 from folders import SAMPLES
 
@@ -130,4 +129,3 @@ def test_an_address_nobody_listens_on_is_one_line_and_exit_2(tmp_path):
     assert "cannot reach the Dask scheduler" in run.stderr
     assert seconds < 10
     assert not (tmp_path / "out").exists()  # nothing made
-    assert np.isfinite(seconds)
