@@ -2,7 +2,7 @@
 
 A worker takes one file and returns its summary row, and never raises, so one
 bad file is one bad line and the others go on. The same rows come back from
-joblib's processes on this machine or from a Dask cluster (a lab's whole
+worker processes on this machine or from a Dask cluster (a lab's whole
 database, with no change of code), and end in ``OUT/summary.csv``.
 """
 
@@ -14,12 +14,16 @@ import glob
 import io
 import os
 import sys
+import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..core.errors import ArmsAnimationError
-from ..core.fit_options import FitOptions
 from ..core.paths import check_output_dir, make_output_dir, write_atomic
+
+if TYPE_CHECKING:  # loaded by a batch that runs: other commands start without them
+    from ..core.fit_options import FitOptions
 
 COLUMNS = ("file", "status", "frames", "fitted_frames", "rmse_mm", "markers", "error")
 SUMMARY = "summary.csv"
@@ -93,13 +97,16 @@ def safely(work: Worker, file: Path) -> dict:
 
 
 def run_batch(files: Sequence[Path], work: Worker, *, jobs: int = 1,
-              scheduler: str | None = None,
+              scheduler=None,
               progress: Callable[[int, int, dict], None] | None = None) -> list[dict]:
-    """Every file's row, in the order given; ``progress(done, total, row)`` as each finishes."""
+    """Every file's row, in the order given; ``progress(done, total, row)`` as each finishes.
+
+    ``scheduler``: a Dask scheduler's address, or a client connected to one.
+    """
     if jobs == 0 or jobs < -1:
         raise ArmsAnimationError(f"jobs {jobs}: give a number of processes >= 1, or -1 for "
                                  "one per core", option="jobs")
-    rows = _on_dask(files, work, scheduler) if scheduler else _on_joblib(files, work, jobs)
+    rows = _on_dask(files, work, scheduler) if scheduler else _on_processes(files, work, jobs)
     done: dict[str, dict] = {}
     for row in rows:
         done[row["file"]] = row
@@ -108,28 +115,38 @@ def run_batch(files: Sequence[Path], work: Worker, *, jobs: int = 1,
     return [done.get(str(file)) or safely(_lost, file) for file in files]
 
 
-def _on_joblib(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[dict]:
+def _on_processes(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[dict]:
+    """The rows from ``jobs`` worker processes, started once for the whole batch.
+
+    Starting a fresh interpreter that imports numpy and the fit costs 1-3 s a
+    worker (joblib's loky did that): more than 50 files' fits. Where the system
+    can, the workers are forked from this process with the fit already imported
+    (70 ms for two); elsewhere they are spawned and import it once each.
+    """
     if jobs == 1:  # no process to start: the same rows, in this process
         yield from (safely(work, file) for file in files)
         return
-    try:
-        from joblib import Parallel, delayed
-    except ImportError:
-        raise ArmsAnimationError("fitting a batch in parallel needs joblib: pip install "
-                                 "'arms-animation[batch]'") from None
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    jobs = (os.cpu_count() or 1) if jobs == -1 else jobs
+    context, initializer = _start_method()
     pending = {str(file): file for file in files}
     alone = False  # after a round that finished nothing: run the next file by itself
     while pending:
         group = list(pending.values())[:1] if alone else list(pending.values())
         finished = 0
         try:
-            parallel = Parallel(n_jobs=jobs, return_as="generator_unordered")  # joblib >= 1.4
-            for row in parallel(delayed(safely)(work, file) for file in group):
-                pending.pop(row["file"], None)
-                finished += 1
-                yield row
+            with ProcessPoolExecutor(min(jobs, len(group)), mp_context=context,
+                                     initializer=initializer) as pool:
+                futures = [pool.submit(safely, work, file) for file in group]
+                for future in as_completed(futures):
+                    row = future.result()
+                    pending.pop(row["file"], None)
+                    finished += 1
+                    yield row
             alone = False
-        except Exception as error:  # a worker process died: out of memory, a crash in C code
+        except BrokenProcessPool as error:  # a worker died: out of memory, a crash in C code
             if alone:  # that file, by itself, took its process down
                 file = pending.pop(str(group[0]))
                 yield safely(_raiser(RuntimeError(f"the process fitting it died ({error})")),
@@ -137,18 +154,67 @@ def _on_joblib(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[dict]
             alone = not alone and finished == 0
 
 
-def _on_dask(files: Sequence[Path], work: Worker, address: str) -> Iterator[dict]:
+def _start_method():
+    """Fork where it is the system's own way (Linux), with the fit imported first; else spawn."""
+    import multiprocessing
+
+    if sys.platform.startswith("linux"):
+        _import_the_fit()
+        return multiprocessing.get_context("fork"), None
+    return multiprocessing.get_context("spawn"), _import_the_fit
+
+
+def _import_the_fit() -> None:
+    from ..core import fit  # noqa: F401
+    from ..core.writers import c3d  # noqa: F401
+
+
+CONNECT_SECONDS = 5.0  # the longest a batch waits for its scheduler (less if Dask's config says)
+
+
+def connect(address: str):
+    """A Dask client of the scheduler at ``address``, or one line saying it cannot be reached."""
+    _probe(address)
     try:
-        from dask.distributed import Client, as_completed
+        import dask
+        from dask.distributed import Client
+        from dask.utils import parse_timedelta
     except ImportError:
         raise ArmsAnimationError("a Dask scheduler needs dask.distributed: pip install "
                                  "'arms-animation[batch]'") from None
+    configured = parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"), "s")
     try:
-        client = Client(address)  # waits distributed.comm.timeouts.connect (dask config)
-    except (OSError, TimeoutError, ValueError) as error:
+        return Client(address, timeout=min(configured, CONNECT_SECONDS))
+    except Exception as error:  # not a scheduler at all: garbage for a handshake, say
         raise ArmsAnimationError(f"{address}: cannot reach the Dask scheduler ({error})",
                                  option="scheduler") from None
-    return _collect(client, files, work, as_completed)
+
+
+def _probe(address: str) -> None:
+    """Refuse at once a TCP address where nothing listens (Dask would retry until its timeout)."""
+    import socket
+    from urllib.parse import urlsplit
+
+    try:
+        where = urlsplit(address if "://" in address else f"tcp://{address}")
+        host, port = where.hostname, where.port
+    except ValueError:
+        return  # Dask says what is wrong with it
+    if where.scheme not in ("tcp", "tls") or not host or not port:
+        return
+    try:
+        socket.create_connection((host, port), timeout=CONNECT_SECONDS).close()
+    except OSError as error:
+        raise ArmsAnimationError(f"{address}: cannot reach the Dask scheduler "
+                                 f"({error.strerror or error})", option="scheduler") from None
+
+
+def _on_dask(files: Sequence[Path], work: Worker, scheduler) -> Iterator[dict]:
+    """The rows from a Dask cluster: ``scheduler`` its address, or a client of it."""
+    from dask.distributed import as_completed as arrived
+
+    client = connect(scheduler) if isinstance(scheduler, str) else scheduler
+    return _collect(client, files, work, arrived)
 
 
 def _collect(client, files: Sequence[Path], work: Worker, as_completed) -> Iterator[dict]:
@@ -199,9 +265,12 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
     """
     files = recordings(patterns)
     outputs(files, check_output_dir(out_dir, option="output_dir"))  # clashes: before any work
+    cluster = connect(scheduler) if scheduler else None  # unreachable: nothing made
     folder = prepare(out_dir)
-    rows = run_batch(files, work_for(folder), jobs=jobs, scheduler=scheduler,
+    started = time.time()
+    rows = run_batch(files, work_for(folder), jobs=jobs, scheduler=cluster,
                      progress=lambda done, total, row: print(line(done, total, row), flush=True))
+    _sweep(folder, started)
     summary = folder / SUMMARY
     write_summary(rows, summary)
     failed = sum(row["status"] != FITTED for row in rows)
@@ -211,6 +280,22 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
               f"(listed in {summary})", file=sys.stderr)
         return 1
     return 0
+
+
+def _sweep(folder: Path, started: float) -> None:
+    """Remove the half-written files of workers that died during this batch.
+
+    Every output is written to a temporary file beside it and renamed when
+    whole; a process killed in between leaves the temporary file. Once every
+    row is in, no worker of this batch is writing, so one made since it began
+    is an orphan.
+    """
+    for leftover in folder.glob(".arms_*.tmp*"):
+        try:
+            if leftover.stat().st_mtime >= started - 1.0:
+                leftover.unlink()
+        except OSError:
+            pass  # gone already, or not ours to remove
 
 
 SINGLE_FILE = ("output", "report", "motion_out", "plot")
@@ -229,6 +314,8 @@ def from_args(args, options: FitOptions) -> int:
 
 def fit_worker(out_dir: Path, options: FitOptions | None = None) -> Worker:
     """The worker that fits one file into ``out_dir``: picklable, for processes and Dask."""
+    from ..core.fit_options import FitOptions
+
     return functools.partial(fit_file, out_dir=out_dir, options=options or FitOptions())
 
 

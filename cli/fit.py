@@ -122,6 +122,7 @@ def run(args: argparse.Namespace) -> int | None:
     return None
 
 
+
 def options_from(args: argparse.Namespace) -> FitOptions:
     """The fit's options as the command line gave them."""
     return FitOptions(markers=args.markers, static=args.static,

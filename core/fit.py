@@ -75,14 +75,20 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
             f"the static trial {static.path} gives the marker set {static_centres.marker_set}, "
             f"the recording {recording.path} {centres.marker_set}: the offsets taken from it may "
             "not fit this recording")))
-    result = fit_centres(centres, recording.rate, first_frame=recording.first_frame,
-                         screen=screen_axes(recording.x_screen, centres.vertical),
-                         name=recording.path, static=static_centres, options=options)
-    result = replace(result, animation=replace(result.animation, events=recording.events()))
-    if options.angles or options.calibration:
+    name, rate, first_frame, events = (recording.path, recording.rate, recording.first_frame,
+                                       recording.events())
+    screen = screen_axes(recording.x_screen, centres.vertical)
+    # Plug-in Gait's angles read the markers again; otherwise a file read here is let go
+    # before the fit (its points are twice the file's size).
+    markers = (recording, static) if options.angles or options.calibration else None
+    del recording, static
+    result = fit_centres(centres, rate, first_frame=first_frame, screen=screen, name=name,
+                         static=static_centres, options=options)
+    result = replace(result, animation=replace(result.animation, events=events))
+    if markers is not None:
         from .plugin_gait.fit_angles import fitted_angles
 
-        points, pig, said = fitted_angles(recording, static, result.animation, options)
+        points, pig, said = fitted_angles(*markers, result.animation, options)
         report = replace(result.report, plugin_gait=pig,
                          warnings=(*result.report.warnings, *said))
         result = replace(result, report=report, angles=points)

@@ -122,3 +122,33 @@ def _analog(s: C3DStructure, raw: np.ndarray, scaling, out: np.ndarray) -> None:
     out[...] = values.reshape(-1, s.analog_channels)
     out -= offset
     out *= scale
+
+
+def point_ranges(s: C3DStructure, factors: np.ndarray, chosen: np.ndarray,
+                 warnings: list[str]):
+    """Per chosen point: valid samples, and the (3,) minimum and maximum over them times
+    ``factors``, NaN where none is valid; read chunk by chunk, never the whole data."""
+    _analog_scaling(s, s.analog_channels, warnings)  # its warnings, as a read gives them
+    chosen = np.asarray(chosen, dtype=int)
+    every = np.array_equal(chosen, np.arange(s.point_count))
+    count = np.zeros(len(chosen), dtype=np.int64)
+    low = np.full((len(chosen), 3), np.inf)
+    high = np.full((len(chosen), 3), -np.inf)
+    factors = (np.asarray(factors, dtype=np.float64) *
+               (1.0 if s.is_float else abs(s.scale)))[chosen, None]
+    with np.errstate(invalid="ignore", over="ignore"):
+        for _, raw in _chunks(s):
+            block = raw[:, : 4 * s.point_count].reshape(raw.shape[0], s.point_count, 4)
+            block = block if every else block[:, chosen]
+            invalid = validity(block[:, :, 3], s.is_float) < 0
+            xyz = block[:, :, :3]
+            invalid |= ~np.isfinite(xyz.sum(axis=2))
+            count += raw.shape[0] - invalid.sum(axis=0)
+            mask = invalid[:, :, None]
+            np.minimum(low, np.where(mask, np.inf, xyz).min(axis=0, initial=np.inf), out=low)
+            np.maximum(high, np.where(mask, -np.inf, xyz).max(axis=0, initial=-np.inf),
+                       out=high)
+    none = count == 0
+    low, high = low * factors, high * factors  # a scale is positive: the order holds
+    low[none], high[none] = np.nan, np.nan
+    return count, low, high
