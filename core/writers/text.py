@@ -1,0 +1,104 @@
+"""Numbers to text fast: fixed-point fields assembled from digit tables with numpy.
+
+Python's ``%`` formatting costs about half a microsecond a number, so 100,000
+frames of 48 numbers would take seconds. Here each number becomes a 16-byte
+slot (sign and up to seven whole digits, point, up to six decimals, the
+separator) filled four bytes at a time from tables of digit groups; a mask,
+also from a table, then keeps each slot's used bytes. The text is what
+``'%.{d}f' % value`` gives (but never ``-0``); a non-finite value is an empty
+field. Writers call ``rows`` block by block, so memory stays a small multiple
+of one block's text.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+BLOCK = 8192  # rows per block: large enough for numpy, small enough for the cache
+MAX_DECIMALS = 6
+LIMIT = 1e7  # whole parts have at most seven digits
+
+
+def _table(texts: list[bytes]) -> np.ndarray:
+    return np.frombuffer(b"".join(texts), dtype="<u4")
+
+
+def _whole_tables():
+    """The four bytes of the low and high whole digits, and where the number starts.
+
+    Keyed by ``low + 10000 * (negative + 2 * has_high)`` and ``high + 1000 * negative``:
+    without high digits the low word carries the sign (or, from 1000 up, the high
+    word's last byte does); with them the low word is zero-padded.
+    """
+    low, low_start = [], []
+    for has_high in (0, 1):
+        for negative in (0, 1):
+            for value in range(10000):
+                if has_high:
+                    text = b"%04d" % value
+                elif negative and value >= 1000:
+                    text = b"%04d" % value
+                else:
+                    text = ((b"-" if negative else b"") + b"%d" % value).rjust(4)
+                low.append(text)
+                used = len(text.lstrip())
+                low_start.append(8 - used - (1 if negative and value >= 1000 else 0))
+    high, high_start = [], []
+    for negative in (0, 1):
+        for value in range(1000):
+            text = ((b"-" if negative else b"") + (b"%d" % value if value else b"")).rjust(4)
+            high.append(text)
+            high_start.append(4 - len(text.lstrip()))
+    return (_table(low), np.array(low_start, dtype=np.int64), _table(high),
+            np.array(high_start, dtype=np.int64))
+
+
+_LOW, _LOW_START, _HIGH, _HIGH_START = _whole_tables()
+_POINT3 = _table([b".%03d" % i for i in range(1000)])
+_DIGITS3 = _table([b"%03d " % i for i in range(1000)])
+# the bytes kept of a slot, keyed by ``start * 16 + stop`` (the separator's byte)
+_KEEP = np.array([[start <= i <= stop for i in range(16)] for start in range(17)
+                  for stop in range(16)], dtype=bool).view(np.complex128)[:, 0]  # 16 bytes a row
+
+
+def rows(values: np.ndarray, decimals, sep: bytes = b"\t", end: bytes = b"\n") -> bytes:
+    """Each row of ``values`` (rows, columns) as one line; ``decimals`` (0-6) per column.
+
+    ``sep`` and ``end`` are one byte each (a tab, a space or a comma; a newline).
+    Values must stay below ten million in magnitude (the writers' units do).
+    """
+    values = np.asarray(values, dtype=float)
+    count, columns = values.shape
+    places = np.broadcast_to(np.asarray(decimals, dtype=np.int64), (columns,))
+    finite = np.isfinite(values)
+    magnitude = np.abs(np.where(finite, values, 0.0))
+    if magnitude.size and magnitude.max() >= LIMIT:
+        raise ValueError(f"a value of {magnitude.max():g} is too large to write")
+    scale = (10.0 ** places)
+    scaled = np.rint(magnitude * scale)
+    whole = np.floor(scaled / scale)  # exact: integers over a power of ten
+    fraction = (scaled - whole * scale) * (10.0 ** (MAX_DECIMALS - places))
+    negative = ((values < 0) & (scaled > 0)).astype(np.intp)
+    high = np.floor(whole / 10000.0)
+    low = (whole - high * 10000.0).astype(np.intp)
+    high = high.astype(np.intp)
+    has_high = high > 0
+    slots = np.empty((count, columns, 4), dtype="<u4")
+    slots[..., 0] = _HIGH[high + 1000 * negative]
+    key = low + 10000 * (negative + 2 * has_high)
+    slots[..., 1] = _LOW[key]
+    start = _LOW_START[key]
+    if has_high.any():
+        start[has_high] = _HIGH_START[(high + 1000 * negative)[has_high]]
+    upper = np.floor(fraction / 1000.0)
+    slots[..., 2] = _POINT3[upper.astype(np.intp)]
+    slots[..., 3] = _DIGITS3[(fraction - upper * 1000.0).astype(np.intp)]
+    chars = slots.view(np.uint8).reshape(count, columns, 16)
+    stop = np.where(places > 0, 9 + places, 8)  # the separator's byte in the slot
+    for column in range(columns):
+        chars[:, column, stop[column]] = sep[0]
+    chars[:, -1, stop[-1]] = end[0]  # the last separator of each line is the line end
+    start[~finite] = 16  # an empty field: the separator alone
+    start = np.minimum(start, stop)
+    keep = _KEEP[start * 16 + stop].view(bool).reshape(count, columns, 16)
+    return chars[keep].tobytes()
