@@ -1,0 +1,63 @@
+"""One tidy table for pandas: ``pd.read_csv(path)`` with no arguments reads it whole.
+
+Columns: ``frame`` (the C3D frame number), ``time`` (seconds, frame 1 at 0),
+the joint centres in millimetres in the lab's own axes as ``LABEL_x``,
+``LABEL_y``, ``LABEL_z`` (``LKJC_x`` ...), then the clinical angles in degrees
+as ``NAME_x`` ... (``LKneeAngles_x`` ...). A joint the fit left out of a frame
+is an empty field, which pandas reads as NaN.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..angles import clinical_angles
+from ..errors import ArmsAnimationError
+from ..pipeline import Animation
+from ..skeleton import LABELS
+from . import text
+from .names import safe_names
+from .stream import write_blocks
+
+POSITION_DECIMALS = 4  # mm
+ANGLE_DECIMALS = 4  # degrees
+
+
+def write_csv(path: str | os.PathLike, animation: Animation,
+              markers: Mapping[str, np.ndarray] | None = None) -> tuple[str, ...]:
+    """Write the table; ``markers`` (label -> (frames, 3) m) are added after our joints."""
+    if animation.frames == 0:
+        raise ArmsAnimationError(f"{animation.name}: the motion has no frames to write")
+    warnings = list(animation.warnings)
+    valid = np.ones(animation.positions.shape[:2], bool) if animation.valid is None \
+        else np.asarray(animation.valid, bool)
+    points = [np.where(valid[..., None], animation.positions, np.nan) * 1000.0]
+    labels = list(LABELS)
+    if markers:
+        names, warning = safe_names(list(markers), taken=LABELS)
+        if warning:
+            warnings.append(warning)
+        labels += names
+        points.append(np.stack([np.asarray(v, float) for v in markers.values()], 1) * 1000.0)
+    centres = np.concatenate(points, axis=1).reshape(animation.frames, -1)
+    angles = clinical_angles(animation.articulations, up=animation.screen[1])
+    angle_table = np.concatenate([angles[name] for name in angles], axis=1)
+    header = ["frame", "time"] + [f"{label}_{a}" for label in labels for a in "xyz"] \
+        + [f"{name}_{a}" for name in angles for a in "xyz"]
+    table_decimals = [0, 6] + [POSITION_DECIMALS] * centres.shape[1] \
+        + [ANGLE_DECIMALS] * angle_table.shape[1]
+    write_blocks(path, _chunks(header, animation, centres, angle_table, table_decimals))
+    return tuple(warnings)
+
+
+def _chunks(header, animation, centres, angle_table, decimals):
+    yield (",".join(header) + "\n").encode("ascii")
+    for start in range(0, animation.frames, text.BLOCK):
+        stop = min(start + text.BLOCK, animation.frames)
+        number = animation.first_frame + np.arange(start, stop)
+        yield text.rows(np.column_stack((number, (number - 1) / animation.fps,
+                                         centres[start:stop], angle_table[start:stop])),
+                        decimals, b",")
