@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: demo test test-bpy42 benchmark clean
+.PHONY: demo test test-bpy42 test-opensim js benchmark clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,7 +20,7 @@ demo: $(VENV)/.installed
 	$(PY) scripts/render_frames.py --motion lifting --frames 1,26,63,108 --view side --out $(OUT)/frames
 	$(PY) scripts/build_extension.py --output-dir $(OUT)/extension
 
-test: $(VENV)/.installed $(VENV)-numpy2/.installed
+test: $(VENV)/.installed $(VENV)-numpy2/.installed js
 	$(PY) -m ruff check .
 	$(PY) -m pytest
 	$(VENV)-numpy2/bin/python -m pytest -p no:cacheprovider tests --ignore=tests/blender
@@ -41,6 +41,21 @@ $(VENV)-bpy42/.installed: pyproject.toml
 
 test-bpy42: $(VENV)-bpy42/.installed
 	$(VENV)-bpy42/bin/python -m pytest tests/blender
+
+# three.js for the BVH test, exactly as tests/js/package-lock.json pins it.
+js:
+	cd tests/js && npm ci --no-audit --no-fund
+
+# OpenSim's own adapters, model loader and inverse kinematics on our exports (a large wheel
+# with numpy 2, so an environment of its own; tests/opensim skips where it is missing).
+$(VENV)-opensim/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)-opensim
+	$(VENV)-opensim/bin/python -m pip install --quiet --upgrade pip
+	$(VENV)-opensim/bin/python -m pip install --quiet -e ".[test]" "opensim==4.6"
+	touch $@
+
+test-opensim: $(VENV)-opensim/.installed
+	$(VENV)-opensim/bin/python -m pytest -p no:cacheprovider tests/opensim
 
 benchmark: $(VENV)/.installed
 	$(PY) benchmarks/core_speed.py

@@ -16,12 +16,12 @@ import sys
 from collections.abc import Sequence
 
 from ..core.errors import ArmsAnimationError
-from . import compare, demo, fit, generate, info, render
+from . import compare, demo, export, fit, generate, info, render
 
 EXIT_BAD_INPUT = 2
 EXIT_WRITE_FAILED = 1
 EXIT_INTERRUPTED = 130
-COMMANDS = (generate, info, demo, fit, compare, render)
+COMMANDS = (generate, info, demo, fit, compare, render, export)
 
 
 class Parser(argparse.ArgumentParser):
