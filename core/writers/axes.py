@@ -13,6 +13,7 @@ sequence's singular middle angle of 90 degrees.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +22,7 @@ from .. import quaternion as quat
 from ..errors import ArmsAnimationError
 from ..pipeline import Animation
 from ..skeleton import LABELS, NODES
+from .text import BLOCK
 
 SEQUENCE = "YZX"
 _AXES = {"X": 0, "Y": 1, "Z": 2}
@@ -52,44 +54,105 @@ def _axis(name: str) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class FileMotion:
-    """An animation in the file's frame, gaps carried: what the text writers print."""
+class Block:
+    """Frames ``start`` to ``start + len(root)`` in the file's frame, gaps carried."""
 
-    root: np.ndarray  # (frames, 3) metres: back's position
-    angles: np.ndarray  # (frames, 15, 3) degrees: (a, b, c) of R = Ry(a) Rz(b) Rx(c)
+    start: int
+    root: np.ndarray  # (n, 3) metres: back's position
+    angles: np.ndarray  # (n, 15, 3) degrees: (a, b, c) of R = Ry(a) Rz(b) Rx(c)
+    positions: np.ndarray  # (n, 15, 3) metres, NaN where the fit left a joint out
+
+
+@dataclass(frozen=True)
+class FileMotion:
+    """An animation as the text writers print it, turned into the file's frame block by
+    block (a long recording never sits in memory twice)."""
+
+    animation: Animation
+    lab: np.ndarray  # (3, 3): lab -> file
     offsets: np.ndarray  # (15, 3) metres, in the file's frame
-    positions: np.ndarray  # (frames, 15, 3) metres, NaN where the fit left a joint out
     warnings: tuple[str, ...]
+
+    def blocks(self, size: int = BLOCK) -> Iterator[Block]:
+        a = self.animation
+        valid = _valid(a)
+        good = valid & np.isfinite(a.articulations).all(axis=2)
+        root = np.zeros((a.frames, 3)) if a.root is None else np.asarray(a.root, float)
+        root_good = good[:, 0] & np.isfinite(root).all(axis=1)
+        # before a joint's first good frame: that frame's pose (none at all: the neutral)
+        last = np.zeros((len(NODES), 3))
+        for joint in range(len(NODES)):
+            if good[:, joint].any():
+                first = int(np.argmax(good[:, joint]))
+                last[joint] = self._angles(first, first + 1)[0, joint]
+        last_root = root[int(np.argmax(root_good))] @ self.lab.T if root_good.any() \
+            else np.zeros(3)
+        for start in range(0, a.frames, size):
+            stop = min(start + size, a.frames)
+            angles = self._angles(start, stop)
+            ok = good[start:stop]
+            for joint in np.nonzero(~ok.all(axis=0))[0]:
+                angles[:, joint], last[joint] = _carry(angles[:, joint], ok[:, joint],
+                                                       last[joint])
+            if ok.all(axis=0).any():
+                keep = ok.all(axis=0)
+                last[keep] = angles[-1, keep]
+            moved = root[start:stop] @ self.lab.T
+            moved, last_root = _carry(moved, root_good[start:stop], last_root)
+            positions = np.asarray(a.positions[start:stop], float) @ self.lab.T
+            positions[~valid[start:stop]] = np.nan
+            yield Block(start, moved, angles, positions)
+
+    def _angles(self, start: int, stop: int) -> np.ndarray:
+        """Degrees (n, 15, 3) of frames ``start:stop``; junk where a sample is not good."""
+        q = np.array(self.animation.articulations[start:stop], dtype=float)
+        q[~np.isfinite(q).all(axis=-1)] = (1.0, 0.0, 0.0, 0.0)
+        q /= np.linalg.norm(q, axis=-1, keepdims=True)
+        # M R M^T for every joint: the quaternion's vector part turned by M ...
+        turned = np.stack((q[..., 0], q[..., 1], q[..., 3], -q[..., 2]), axis=-1)
+        # ... but the root goes from the model's frame to the lab's, then the file's
+        turned[:, 0] = quat.multiply(quat.multiply(self._lab_q, q[:, 0]), _FILE_TO_MODEL)
+        return np.degrees(euler_yzx_q(turned))
+
+    @property
+    def _lab_q(self) -> np.ndarray:
+        return quat.from_matrix(self.lab)
+
+
+_FILE_TO_MODEL = quat.from_matrix(MODEL_TO_FILE.T)
 
 
 def file_motion(animation: Animation) -> FileMotion:
-    """Turn the animation into the file's frame; a left-out sample keeps the last good pose."""
+    """The animation ready to write; refuses one with no frames; the gaps' one warning."""
     if animation.frames == 0:
         raise ArmsAnimationError(f"{animation.name}: the motion has no frames to write")
-    lab = lab_to_file(animation.screen)
-    frames = animation.frames
-    art = np.asarray(animation.articulations, dtype=float)
-    root = np.zeros((frames, 3)) if animation.root is None else np.asarray(animation.root, float)
-    valid = np.ones((frames, len(NODES)), bool) if animation.valid is None \
-        else np.asarray(animation.valid, bool)
-    good = valid & np.isfinite(art).all(axis=2)
-    matrices = quat.to_matrix(np.where(good[..., None], art, [1.0, 0.0, 0.0, 0.0]))
-    # R' = M R M^T for every joint (the neutral pose turned upright) ...
-    turned = MODEL_TO_FILE @ matrices @ MODEL_TO_FILE.T
-    # ... and the root from the model's frame to the lab's, then the file's
-    turned[:, 0] = lab @ matrices[:, 0] @ MODEL_TO_FILE.T
-    angles = np.degrees(euler_yzx(turned))
-    root_good = good[:, 0] & np.isfinite(root).all(axis=1)
-    root_file = np.where(root_good[:, None], root, 0.0) @ lab.T
-    angles, root_file, carried = _carry(angles, root_file, good, root_good)
-    positions = np.asarray(animation.positions, float) @ lab.T
-    positions = np.where(valid[..., None], positions, np.nan)
+    good = _valid(animation) & np.isfinite(animation.articulations).all(axis=2)
+    bad = (~good).sum(axis=0)
+    carried = [f"{LABELS[j]} {int(n)} frames" for j, n in enumerate(bad) if n]
     warnings = tuple(animation.warnings)
     if carried:
         warnings += (f"{', '.join(carried)}: left out by the fit, written as the last good "
                      "pose (these formats have no gaps)",)
-    return FileMotion(root_file, angles, np.asarray(animation.offsets, float) @ MODEL_TO_FILE.T,
-                      positions, warnings)
+    return FileMotion(animation, lab_to_file(animation.screen),
+                      np.asarray(animation.offsets, float) @ MODEL_TO_FILE.T, warnings)
+
+
+def _valid(animation: Animation) -> np.ndarray:
+    if animation.valid is None:
+        return np.ones((animation.frames, len(NODES)), bool)
+    return np.asarray(animation.valid, bool)
+
+
+def euler_yzx_q(q: np.ndarray) -> np.ndarray:
+    """``euler_yzx`` of unit quaternions' matrices, from the five entries it reads."""
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    r00 = 1.0 - 2.0 * (y * y + z * z)
+    r10 = 2.0 * (x * y + w * z)
+    r20 = 2.0 * (x * z - w * y)
+    r11 = 1.0 - 2.0 * (x * x + z * z)
+    r12 = 2.0 * (y * z - w * x)
+    return np.stack((np.arctan2(-r20, r00), np.arctan2(r10, np.hypot(r00, r20)),
+                     np.arctan2(-r12, r11)), axis=-1)
 
 
 def euler_yzx(r: np.ndarray) -> np.ndarray:
@@ -111,24 +174,12 @@ def matrix_yzx(angles_deg: np.ndarray) -> np.ndarray:
     ), -2)
 
 
-def _carry(angles, root, good, root_good):
-    """Fill each joint's bad frames with its last good value (the first good one before it)."""
-    carried = []
-    for joint in range(good.shape[1]):
-        ok = good[:, joint]
-        if ok.all():
-            continue
-        carried.append(f"{LABELS[joint]} {int((~ok).sum())} frames")
-        angles[:, joint] = _last_good(angles[:, joint], ok)
-    if not root_good.all():
-        root = _last_good(root, root_good)
-    return angles, root, carried
-
-
-def _last_good(values: np.ndarray, ok: np.ndarray) -> np.ndarray:
-    if not ok.any():
-        return np.zeros_like(values)
+def _carry(values: np.ndarray, ok: np.ndarray, last: np.ndarray):
+    """Each bad row of ``values`` as the last good one before it (``last`` before the block);
+    the filled values and the last good row after the block."""
+    if ok.all():
+        return values, values[-1]
     index = np.where(ok, np.arange(len(ok)), -1)
     np.maximum.accumulate(index, out=index)
-    index[index < 0] = int(np.argmax(ok))  # before the first good frame: the first good one
-    return values[index]
+    filled = np.where((index >= 0)[:, None], values[np.maximum(index, 0)], last)
+    return filled, filled[-1]

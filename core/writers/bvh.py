@@ -46,11 +46,9 @@ def chunks(animation: Animation, motion: FileMotion):
     yield hierarchy(motion.offsets, animation.stature).encode("ascii")
     yield (f"MOTION\nFrames: {animation.frames}\n"
            f"Frame Time: {1.0 / animation.fps:.9f}\n").encode("ascii")
-    for start in range(0, animation.frames, text.BLOCK):
-        stop = start + text.BLOCK
-        block = np.concatenate((motion.root[start:stop],
-                                motion.angles[start:stop].reshape(-1, 3 * len(NODES))), axis=1)
-        yield text.rows(block, DECIMALS, b" ")
+    for block in motion.blocks():
+        values = np.concatenate((block.root, block.angles.reshape(-1, 3 * len(NODES))), axis=1)
+        yield text.rows(values, DECIMALS, b" ")
 
 
 def hierarchy(offsets: np.ndarray, stature: float) -> str:

@@ -32,32 +32,33 @@ def write_csv(path: str | os.PathLike, animation: Animation,
     if animation.frames == 0:
         raise ArmsAnimationError(f"{animation.name}: the motion has no frames to write")
     warnings = list(animation.warnings)
-    valid = np.ones(animation.positions.shape[:2], bool) if animation.valid is None \
-        else np.asarray(animation.valid, bool)
-    points = [np.where(valid[..., None], animation.positions, np.nan) * 1000.0]
     labels = list(LABELS)
+    extra = None
     if markers:
         names, warning = safe_names(list(markers), taken=LABELS)
         if warning:
             warnings.append(warning)
         labels += names
-        points.append(np.stack([np.asarray(v, float) for v in markers.values()], 1) * 1000.0)
-    centres = np.concatenate(points, axis=1).reshape(animation.frames, -1)
-    angles = clinical_angles(animation.articulations, up=animation.screen[1])
-    angle_table = np.concatenate([angles[name] for name in angles], axis=1)
+        extra = np.stack([np.asarray(v, float) for v in markers.values()], 1)
+    angle_names = list(clinical_angles(animation.articulations[:1], up=animation.screen[1]))
     header = ["frame", "time"] + [f"{label}_{a}" for label in labels for a in "xyz"] \
-        + [f"{name}_{a}" for name in angles for a in "xyz"]
-    table_decimals = [0, 6] + [POSITION_DECIMALS] * centres.shape[1] \
-        + [ANGLE_DECIMALS] * angle_table.shape[1]
-    write_blocks(path, _chunks(header, animation, centres, angle_table, table_decimals))
+        + [f"{name}_{a}" for name in angle_names for a in "xyz"]
+    decimals = [0, 6] + [POSITION_DECIMALS] * (3 * len(labels)) \
+        + [ANGLE_DECIMALS] * (3 * len(angle_names))
+    write_blocks(path, _chunks(header, animation, extra, decimals))
     return tuple(warnings)
 
 
-def _chunks(header, animation, centres, angle_table, decimals):
+def _chunks(header, animation, extra, decimals):
     yield (",".join(header) + "\n").encode("ascii")
     for start in range(0, animation.frames, text.BLOCK):
         stop = min(start + text.BLOCK, animation.frames)
+        points = np.array(animation.positions[start:stop], dtype=float)
+        if animation.valid is not None:
+            points[~animation.valid[start:stop]] = np.nan
+        parts = [points] if extra is None else [points, extra[start:stop]]
+        centres = np.concatenate(parts, axis=1).reshape(stop - start, -1) * 1000.0
+        angles = clinical_angles(animation.articulations[start:stop], up=animation.screen[1])
         number = animation.first_frame + np.arange(start, stop)
-        yield text.rows(np.column_stack((number, (number - 1) / animation.fps,
-                                         centres[start:stop], angle_table[start:stop])),
-                        decimals, b",")
+        yield text.rows(np.column_stack([number, (number - 1) / animation.fps, centres,
+                                         *angles.values()]), decimals, b",")

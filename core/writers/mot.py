@@ -29,26 +29,29 @@ def write_mot(path: str | os.PathLike, animation: Animation) -> tuple[str, ...]:
     """Write the coordinates of every frame to ``path``; the warnings to show."""
     motion = file_motion(animation)
     warnings = list(motion.warnings)
-    off = [LABELS[INDEX[h]] for h in HINGES
-           if np.abs(motion.angles[:, INDEX[h], :2]).max() > OFF_AXIS]
-    if off:
-        warnings.append(f"{', '.join(off)}: turned off the hinge axis; the .mot keeps only "
-                        "the turn about it")
     columns = coordinates()
-    values = np.empty((animation.frames, len(columns)))
-    for k, c in enumerate(columns):
-        source = motion.root[:, c.column] if c.kind == "translation" \
-            else motion.angles[:, INDEX[c.node], c.column]
-        values[:, k] = source
-    time = (animation.first_frame - 1 + np.arange(animation.frames)) / animation.fps
     header = "\n".join((Path(path).name, "version=1", f"nRows={animation.frames}",
                         f"nColumns={len(columns) + 1}", "inDegrees=yes", "endheader",
                         "time\t" + "\t".join(c.name for c in columns))) + "\n"
-    write_blocks(path, _chunks(header, np.column_stack((time, values))))
+    off: set[str] = set()
+    write_blocks(path, _chunks(header, animation, motion, columns, off))
+    if off:
+        warnings.append(f"{', '.join(sorted(off))}: turned off the hinge axis; the .mot keeps "
+                        "only the turn about it")
     return tuple(warnings)
 
 
-def _chunks(header: str, table: np.ndarray):
+def _chunks(header: str, animation: Animation, motion, columns, off: set[str]):
     yield header.encode("ascii")
-    for start in range(0, len(table), text.BLOCK):
-        yield text.rows(table[start : start + text.BLOCK], DECIMALS, b"\t")
+    hinges = [INDEX[h] for h in HINGES]
+    for block in motion.blocks():
+        for h in hinges:
+            if np.abs(block.angles[:, h, :2]).max() > OFF_AXIS:
+                off.add(LABELS[h])
+        values = np.empty((len(block.root), len(columns) + 1))
+        values[:, 0] = (animation.first_frame - 1 + block.start
+                        + np.arange(len(block.root))) / animation.fps
+        for k, c in enumerate(columns, start=1):
+            values[:, k] = block.root[:, c.column] if c.kind == "translation" \
+                else block.angles[:, INDEX[c.node], c.column]
+        yield text.rows(values, DECIMALS, b"\t")

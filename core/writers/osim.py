@@ -66,13 +66,13 @@ def first_pose(animation: Animation) -> dict[str, float]:
     """Each coordinate's value in the first frame (radians, metres): the model's default pose,
     so the model opens where the motion starts and inverse kinematics starts on the right
     branch (a straight knee is matched as well by the thigh turned half about, knee reversed)."""
-    motion = file_motion(animation)
+    first = next(file_motion(animation).blocks(1))
     out = {}
     for c in coordinates():
         if c.kind == "translation":
-            out[c.name] = float(motion.root[0, c.column])
+            out[c.name] = float(first.root[0, c.column])
         else:
-            out[c.name] = math.radians(float(motion.angles[0, INDEX[c.node], c.column]))
+            out[c.name] = math.radians(float(first.angles[0, INDEX[c.node], c.column]))
     return out
 
 

@@ -12,6 +12,8 @@ of one block's text.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 BLOCK = 8192  # rows per block: large enough for numpy, small enough for the cache
@@ -21,6 +23,18 @@ LIMIT = 1e7  # whole parts have at most seven digits
 
 def _table(texts: list[bytes]) -> np.ndarray:
     return np.frombuffer(b"".join(texts), dtype="<u4")
+
+
+@functools.cache
+def _tables():
+    """The digit tables, built on the first write (not at import: a third of a second)."""
+    low, low_start, high, high_start = _whole_tables()
+    point3 = _table([b".%03d" % i for i in range(1000)])
+    digits3 = _table([b"%03d " % i for i in range(1000)])
+    # the bytes kept of a slot, keyed by ``start * 16 + stop`` (the separator's byte)
+    keep = np.array([[start <= i <= stop for i in range(16)] for start in range(17)
+                     for stop in range(16)], dtype=bool).view(np.complex128)[:, 0]
+    return low, low_start, high, high_start, point3, digits3, keep
 
 
 def _whole_tables():
@@ -53,20 +67,13 @@ def _whole_tables():
             np.array(high_start, dtype=np.int64))
 
 
-_LOW, _LOW_START, _HIGH, _HIGH_START = _whole_tables()
-_POINT3 = _table([b".%03d" % i for i in range(1000)])
-_DIGITS3 = _table([b"%03d " % i for i in range(1000)])
-# the bytes kept of a slot, keyed by ``start * 16 + stop`` (the separator's byte)
-_KEEP = np.array([[start <= i <= stop for i in range(16)] for start in range(17)
-                  for stop in range(16)], dtype=bool).view(np.complex128)[:, 0]  # 16 bytes a row
-
-
 def rows(values: np.ndarray, decimals, sep: bytes = b"\t", end: bytes = b"\n") -> bytes:
     """Each row of ``values`` (rows, columns) as one line; ``decimals`` (0-6) per column.
 
     ``sep`` and ``end`` are one byte each (a tab, a space or a comma; a newline).
     Values must stay below ten million in magnitude (the writers' units do).
     """
+    _LOW, _LOW_START, _HIGH, _HIGH_START, _POINT3, _DIGITS3, _KEEP = _tables()
     values = np.asarray(values, dtype=float)
     count, columns = values.shape
     places = np.broadcast_to(np.asarray(decimals, dtype=np.int64), (columns,))

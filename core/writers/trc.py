@@ -23,7 +23,7 @@ from ..model import evaluate
 from ..pipeline import Animation
 from ..skeleton import LABELS
 from . import text
-from .axes import file_motion, lab_to_file
+from .axes import file_motion
 from .coordinates import AXIS_POINT, axis_label
 from .names import safe_names
 from .stream import write_blocks
@@ -37,35 +37,33 @@ def write_trc(path: str | os.PathLike, animation: Animation,
     ``markers`` (label -> (frames, 3) m in the lab) if given."""
     motion = file_motion(animation)
     warnings = list(motion.warnings)
-    lab = lab_to_file(animation.screen)
     labels = list(LABELS) + [axis_label(label) for label in LABELS]
-    points = [motion.positions, axis_points(animation) @ lab.T]
+    extra = None
     if markers:
         names, warning = safe_names(list(markers), taken=labels)
         if warning:
             warnings.append(warning)
         labels += names
-        points.append(np.stack([np.asarray(v, float) for v in markers.values()], 1) @ lab.T)
-    everything = np.concatenate(points, axis=1) * 1000.0
-    write_blocks(path, _chunks(Path(path).name, animation, labels, everything))
+        extra = np.stack([np.asarray(v, float) for v in markers.values()], 1)
+    write_blocks(path, _chunks(Path(path).name, animation, motion, labels, extra))
     return tuple(warnings)
 
 
-def axis_points(animation: Animation) -> np.ndarray:
-    """``(frames, 15, 3)`` metres in the lab: each joint centre moved ``AXIS_POINT`` along its
-    body's X axis; NaN where the fit left the joint out."""
-    root = None if animation.root is None else np.nan_to_num(animation.root)
-    art = np.where(np.isfinite(animation.articulations), animation.articulations, 0.0)
-    art[~np.isfinite(animation.articulations).all(axis=2)] = (1.0, 0.0, 0.0, 0.0)
-    _, turns = evaluate(art, animation.offsets, root)
-    points = animation.positions + quat.rotate(turns, np.array([AXIS_POINT, 0.0, 0.0]))
+def axis_points(animation: Animation, start: int = 0, stop: int | None = None) -> np.ndarray:
+    """``(n, 15, 3)`` metres in the lab for frames ``start:stop``: each joint centre moved
+    ``AXIS_POINT`` along its body's X axis; NaN where the fit left the joint out."""
+    span = slice(start, stop)
+    art = np.array(animation.articulations[span], dtype=float)
+    art[~np.isfinite(art).all(axis=2)] = (1.0, 0.0, 0.0, 0.0)
+    _, turns = evaluate(art, animation.offsets)
+    points = animation.positions[span] + quat.rotate(turns, np.array([AXIS_POINT, 0.0, 0.0]))
     if animation.valid is not None:
-        points = np.where(animation.valid[..., None], points, np.nan)
+        points[~animation.valid[span]] = np.nan
     return points
 
 
-def _chunks(name: str, animation: Animation, labels: list[str], points: np.ndarray):
-    frames, count = points.shape[:2]
+def _chunks(name: str, animation: Animation, motion, labels: list[str], extra):
+    frames, count = animation.frames, len(labels)
     rate = f"{animation.fps:g}"
     header = [
         f"PathFileType\t4\t(X/Y/Z)\t{name}",
@@ -78,8 +76,13 @@ def _chunks(name: str, animation: Animation, labels: list[str], points: np.ndarr
     ]
     yield ("\n".join(header) + "\n").encode("utf-8")
     decimals = [0, 6] + [DECIMALS] * (3 * count)
-    for start in range(0, frames, text.BLOCK):
-        block = points[start : start + text.BLOCK].reshape(-1, 3 * count)
-        number = animation.first_frame + np.arange(start, start + len(block))
+    lab = motion.lab
+    for block in motion.blocks():
+        start, stop = block.start, block.start + len(block.root)
+        parts = [block.positions, axis_points(animation, start, stop) @ lab.T]
+        if extra is not None:
+            parts.append(extra[start:stop] @ lab.T)
+        points = np.concatenate(parts, axis=1).reshape(stop - start, -1) * 1000.0
+        number = animation.first_frame + np.arange(start, stop)
         time = (number - 1) / animation.fps  # the C3D's clock: frame 1 at 0 s
-        yield text.rows(np.column_stack((number, time, block)), decimals, b"\t")
+        yield text.rows(np.column_stack((number, time, points)), decimals, b"\t")

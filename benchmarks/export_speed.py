@@ -1,0 +1,92 @@
+"""Export speed: 100,000 frames to BVH, TRC, MOT and CSV, time and memory. No asserts.
+
+Run: ``python benchmarks/export_speed.py``. The animation is the fitted
+Plug-in Gait trial repeated to 100,000 frames (1000 s at 100 Hz: a long
+session). Time is the best of three, wall and CPU (on a shared machine the
+CPU seconds are ours, the wall also waits for a core). Memory is each writer's
+peak resident memory above the process before it started writing (the
+interpreter, numpy and the animation itself), in a fresh process per format,
+against the file's size. Targets: 1 s; 3x the output.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from timing import best, verdict
+
+FRAMES = 100_000
+FORMATS = ("bvh", "trc", "mot", "csv")
+SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "PiG_Motion-FlatFoot-Full.c3d"
+
+
+def long_walk(frames: int = FRAMES):
+    from arms_animation.core.c3d import read_c3d
+    from arms_animation.core.fit import fit
+
+    walk = fit(read_c3d(SAMPLE)).animation
+    repeats = -(-frames // walk.frames)
+
+    def tile(a):
+        return np.tile(a, (repeats,) + (1,) * (a.ndim - 1))[:frames]
+
+    return dataclasses.replace(walk, articulations=tile(walk.articulations),
+                               positions=tile(walk.positions), root=tile(walk.root),
+                               valid=tile(walk.valid))
+
+
+def writer(kind: str):
+    from arms_animation.cli.export import write
+
+    return lambda path, animation: write(Path(path), kind, animation)
+
+
+CHILD = """
+import re, sys
+sys.path.insert(0, {here!r})
+from export_speed import long_walk, writer
+animation = long_walk()
+def status(key):
+    return int(re.search(key + r':\\s+(\\d+)', open('/proc/self/status').read()).group(1)) * 1024
+# the high-water mark so far is the fit's and the tiling's: reset it to the present
+open('/proc/self/clear_refs', 'w').write('5')
+before = status('VmRSS')
+writer({kind!r})(sys.argv[1], animation)
+print(status('VmHWM') - before)
+"""
+
+
+def memory(kind: str, folder: Path) -> tuple[int, int]:
+    """The writer's peak memory above its start, and the file's size, in bytes."""
+    out = folder / f"memory.{kind}"
+    code = CHILD.format(here=str(Path(__file__).parent), kind=kind)
+    result = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True,
+                            text=True, check=True)
+    return int(result.stdout.split()[-1]), out.stat().st_size
+
+
+def main() -> None:
+    animation = long_walk()
+    print(f"{FRAMES} frames ({FRAMES / animation.fps:g} s at {animation.fps:g} Hz)")
+    print(f"{'format':<7}{'wall s':>8}{'CPU s':>8}{'MB':>8}{'peak MB':>9}{'x output':>10}"
+          "  target")
+    with tempfile.TemporaryDirectory() as folder:
+        for kind in FORMATS:
+            path = Path(folder) / f"long.{kind}"
+            write = writer(kind)
+            wall = best(lambda w=write, p=path: w(p, animation))
+            cpu = best(lambda w=write, p=path: w(p, animation), clock=time.process_time)
+            peak, size = memory(kind, Path(folder))
+            ok = wall <= 1.0 and peak <= 3 * size
+            print(f"{kind:<7}{wall:8.2f}{cpu:8.2f}{size / 1e6:8.1f}{peak / 1e6:9.1f}"
+                  f"{peak / size:10.2f}  {verdict(ok)}")
+
+
+if __name__ == "__main__":
+    main()
