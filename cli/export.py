@@ -120,15 +120,16 @@ def _motion(args: argparse.Namespace):
 def _fitted(args: argparse.Namespace):
     from ..core.c3d import read_c3d
     from ..core.fit import fit
+    from ..core.fit_options import FitOptions
 
     if args.stature is not None or args.fps is not None or args.frames is not None:
         raise ArmsAnimationError(f"{args.input}: a stature, rate or frame count applies only "
                                  "to a motion; a recording has its own", option="stature")
+    options = FitOptions(markers=args.markers, static=args.static,
+                         marker_diameter=args.marker_diameter, refine=args.refine,
+                         fill_gaps=args.fill_gaps, lowpass=args.lowpass, clamp=args.clamp)
     recording = read_c3d(args.input)
-    static = read_c3d(args.static) if args.static else None
-    result = fit(recording, markers=args.markers, static=static, marker_diameter=args.marker_diameter,
-                 refine=args.refine, fill_gaps=args.fill_gaps, lowpass=args.lowpass,
-                 clamp=args.clamp)
+    result = fit(recording, options)
     markers = None
     if args.with_markers:  # the recording's markers, not its model outputs nor our labels
         from ..core.skeleton import LABELS
