@@ -81,8 +81,11 @@ def _forward(offsets, channels, parents):
     return place
 
 
-def test_the_bvh_package_reads_our_file_and_its_channels_rebuild_the_joints(walk, tmp_path):
+@pytest.mark.parametrize("screen", [("+X", "+Z"), ("+X", "+Y"), ("-Y", "+Z")])
+def test_the_bvh_package_reads_our_file_and_its_channels_rebuild_the_joints(walk, tmp_path,
+                                                                          screen):
     bvh = pytest.importorskip("bvh", reason="the bvh package (test extra) is not installed")
+    walk = dataclasses.replace(walk, screen=screen)  # whichever axis the lab calls up
     path = tmp_path / "walk.bvh"
     assert write_bvh(path, walk) == ()
     mocap = bvh.Bvh(path.read_text())
@@ -229,3 +232,10 @@ def test_a_motion_with_no_frames_is_refused_by_every_writer(tmp_path):
         with pytest.raises(ArmsAnimationError, match="no frames"):
             writer(tmp_path / "empty.out", empty)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_number_too_large_for_the_text_is_refused_in_words():
+    from arms_animation.core.errors import ArmsAnimationError
+
+    with pytest.raises(ArmsAnimationError, match="too large to write"):
+        rows(np.array([[1e8]]), 0)

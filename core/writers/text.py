@@ -16,6 +16,8 @@ import functools
 
 import numpy as np
 
+from ..errors import ArmsAnimationError
+
 BLOCK = 8192  # rows per block: large enough for numpy, small enough for the cache
 MAX_DECIMALS = 6
 LIMIT = 1e7  # whole parts have at most seven digits
@@ -80,7 +82,8 @@ def rows(values: np.ndarray, decimals, sep: bytes = b"\t", end: bytes = b"\n") -
     finite = np.isfinite(values)
     magnitude = np.abs(np.where(finite, values, 0.0))
     if magnitude.size and magnitude.max() >= LIMIT:
-        raise ValueError(f"a value of {magnitude.max():g} is too large to write")
+        raise ArmsAnimationError(f"a value of {magnitude.max():g} is too large to write "
+                                 f"(the limit is {LIMIT:g})")
     scale = (10.0 ** places)
     scaled = np.rint(magnitude * scale)
     whole = np.floor(scaled / scale)  # exact: integers over a power of ten

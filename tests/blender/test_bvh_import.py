@@ -11,12 +11,16 @@ from folders import SAMPLES  # noqa: E402
 
 from arms_animation.core.c3d import read_c3d  # noqa: E402
 from arms_animation.core.fit import fit  # noqa: E402
+from arms_animation.core.pipeline import build  # noqa: E402
 from arms_animation.core.skeleton import NODES  # noqa: E402
 from arms_animation.core.writers.bvh import write_bvh  # noqa: E402
 
 
-def test_blender_bone_heads_follow_the_fitted_joint_centres(tmp_path):
-    animation = fit(read_c3d(SAMPLES / "PiG_Motion-FlatFoot-Full.c3d")).animation
+@pytest.mark.parametrize("source", ["PiG_Motion-FlatFoot-Full.c3d", "lifting"])
+def test_blender_bone_heads_follow_the_joint_centres(tmp_path, source):
+    """The fitted Plug-in Gait trial (a walk across the lab), and a motion at the origin."""
+    animation = fit(read_c3d(SAMPLES / source)).animation if source.endswith(".c3d") \
+        else build(source)
     path = tmp_path / "walk.bvh"
     write_bvh(path, animation)
     bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -28,7 +32,7 @@ def test_blender_bone_heads_follow_the_fitted_joint_centres(tmp_path):
     scene = bpy.context.scene
     rig = next(o for o in scene.objects if o.type == "ARMATURE")
     assert sorted(rig.pose.bones.keys()) == sorted(NODES)
-    assert scene.render.fps == 100
+    assert scene.render.fps == round(animation.fps)
     heads = np.empty((animation.frames, len(NODES), 3))
     for frame in range(animation.frames):
         scene.frame_set(frame + 1)

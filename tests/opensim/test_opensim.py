@@ -22,7 +22,7 @@ from arms_animation.core.writers.axes import lab_to_file  # noqa: E402
 from arms_animation.core.writers.coordinates import axis_label, coordinates  # noqa: E402
 from arms_animation.core.writers.mot import write_mot  # noqa: E402
 from arms_animation.core.writers.osim import write_osim  # noqa: E402
-from arms_animation.core.writers.trc import write_trc  # noqa: E402
+from arms_animation.core.writers.trc import axis_points, write_trc  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -71,14 +71,17 @@ def test_replaying_the_mot_puts_the_markers_on_our_joint_centres(exported):
     rotation = [coordinate_set.get(n).getMotionType() == 1 for n in names]  # 1: rotational
     values[:, rotation] = np.radians(values[:, rotation])
     markers = model.getMarkerSet()
-    placed = np.empty_like(centres)
+    labels = [*LABELS, *(axis_label(label) for label in LABELS)]
+    placed = np.empty((animation.frames, len(labels), 3))
     for frame in range(animation.frames):
         for k, name in enumerate(names):
             coordinate_set.get(name).setValue(state, float(values[frame, k]), False)
         model.realizePosition(state)
-        for j, label in enumerate(LABELS):
+        for j, label in enumerate(labels):
             placed[frame, j] = markers.get(label).getLocationInGround(state).to_numpy()
-    error = np.linalg.norm(placed - centres, axis=2)
+    wanted = np.concatenate((centres, axis_points(animation) @ lab_to_file(animation.screen).T),
+                            axis=1)
+    error = np.linalg.norm(placed - wanted, axis=2)
     assert error.max() < 1e-4, f"worst {error.max() * 1000:.4f} mm"
 
 
