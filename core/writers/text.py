@@ -89,16 +89,21 @@ def rows(values: np.ndarray, decimals, sep: bytes = b"\t", end: bytes = b"\n") -
     whole = np.floor(scaled / scale)  # exact: integers over a power of ten
     fraction = (scaled - whole * scale) * (10.0 ** (MAX_DECIMALS - places))
     negative = ((values < 0) & (scaled > 0)).astype(np.intp)
-    high = np.floor(whole / 10000.0)
-    low = (whole - high * 10000.0).astype(np.intp)
-    high = high.astype(np.intp)
-    has_high = high > 0
     slots = np.empty((count, columns, 4), dtype="<u4")
-    slots[..., 0] = _HIGH[high + 1000 * negative]
-    key = low + 10000 * (negative + 2 * has_high)
+    slots[..., 0] = _HIGH[1000]  # "   -": a four-digit negative's sign; else not shown
+    wide = np.nonzero((whole >= 10000.0).any(axis=0))[0]  # columns with five digits or more
+    if len(wide):
+        high = np.zeros(whole.shape, dtype=np.intp)
+        high[:, wide] = np.floor(whole[:, wide] / 10000.0)
+        low = (whole - high * 10000.0).astype(np.intp)
+        has_high = high > 0
+        slots[:, wide, 0] = _HIGH[(high + 1000 * negative)[:, wide]]
+        key = low + 10000 * (negative + 2 * has_high)
+    else:
+        key = whole.astype(np.intp) + 10000 * negative
     slots[..., 1] = _LOW[key]
     start = _LOW_START[key]
-    if has_high.any():
+    if len(wide) and has_high.any():
         start[has_high] = _HIGH_START[(high + 1000 * negative)[has_high]]
     upper = np.floor(fraction / 1000.0)
     slots[..., 2] = _POINT3[upper.astype(np.intp)]
