@@ -47,7 +47,7 @@ js:
 	cd tests/js && npm ci --no-audit --no-fund
 
 # OpenSim's own adapters, model loader and inverse kinematics on our exports (a large wheel
-# with numpy 2, so an environment of its own; tests/opensim skips where it is missing).
+# with numpy 2, so an environment of its own; tests/in_opensim skips where it is missing).
 $(VENV)-opensim/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)-opensim
 	$(VENV)-opensim/bin/python -m pip install --quiet --upgrade pip
@@ -55,7 +55,7 @@ $(VENV)-opensim/.installed: pyproject.toml
 	touch $@
 
 test-opensim: $(VENV)-opensim/.installed
-	$(VENV)-opensim/bin/python -m pytest -p no:cacheprovider tests/opensim
+	$(VENV)-opensim/bin/python -m pytest -p no:cacheprovider tests/in_opensim
 
 benchmark: $(VENV)/.installed
 	$(PY) benchmarks/core_speed.py
