@@ -99,6 +99,7 @@ def test_the_bvh_package_reads_our_file_and_its_channels_rebuild_the_joints(walk
     parents = [-1 if mocap.joint_parent_index(n) < 0 else mocap.joint_parent_index(n)
                for n in NODES]
     channels = np.array(mocap.frames, dtype=float)
+    assert np.abs(np.diff(channels[:, 3:], axis=0)).max() < 180  # no 360-degree flips
     placed = _forward(offsets, channels, parents)
     lab = placed @ lab_to_file(walk.screen)  # the file's frame back to the lab's
     assert np.abs(lab - walk.positions).max() < 1e-4
@@ -239,3 +240,20 @@ def test_a_number_too_large_for_the_text_is_refused_in_words():
 
     with pytest.raises(ArmsAnimationError, match="too large to write"):
         rows(np.array([[1e8]]), 0)
+
+
+def test_a_turning_walk_keeps_its_heading_continuous(tmp_path):
+    from arms_animation.core import quaternion as quat
+    from arms_animation.core.model import positions
+
+    base = build("lifting")
+    turn = np.radians(np.linspace(0.0, 720.0, base.frames))  # two turns about the vertical
+    art = base.articulations.copy()
+    art[:, 0] = quat.from_axis_angle([0.0, 0.0, 1.0], turn)
+    spun = dataclasses.replace(base, articulations=art,
+                               positions=positions(art, base.offsets))
+    path = tmp_path / "spin.bvh"
+    write_bvh(path, spun)
+    lines = path.read_text().split("Frame Time:")[1].splitlines()[1:]
+    heading = np.array([float(line.split()[3]) for line in lines])  # back's Yrotation
+    assert np.abs(np.diff(heading)).max() < 10 and heading[-1] - heading[0] == pytest.approx(720)

@@ -87,6 +87,7 @@ class FileMotion:
                 last[joint] = self._angles(first, first + 1)[0, joint]
         last_root = root[int(np.argmax(root_good))] @ self.lab.T if root_good.any() \
             else np.zeros(3)
+        previous = None  # the last row written: the outer angles continue from it
         for start in range(0, a.frames, size):
             stop = min(start + size, a.frames)
             angles = self._angles(start, stop)
@@ -97,6 +98,7 @@ class FileMotion:
             if ok.all(axis=0).any():
                 keep = ok.all(axis=0)
                 last[keep] = angles[-1, keep]
+            angles, previous = _continuous(angles, previous)
             moved = root[start:stop] @ self.lab.T
             moved, last_root = _carry(moved, root_good[start:stop], last_root)
             positions = np.asarray(a.positions[start:stop], float) @ self.lab.T
@@ -172,6 +174,18 @@ def matrix_yzx(angles_deg: np.ndarray) -> np.ndarray:
         np.stack((sb, cb * cc, -cb * sc), -1),
         np.stack((-sa * cb, sa * sb * cc + ca * sc, -sa * sb * sc + ca * cc), -1),
     ), -2)
+
+
+def _continuous(angles: np.ndarray, previous: np.ndarray | None):
+    """The outer angles (a, c) without 360-degree jumps from frame to frame (the same
+    rotations): a heading that passes 180 goes on to 181, not back to -179."""
+    outer = angles[..., ::2]
+    if previous is not None:
+        outer = np.unwrap(np.concatenate((previous[None], outer)), period=360.0, axis=0)[1:]
+    else:
+        outer = np.unwrap(outer, period=360.0, axis=0)
+    angles[..., ::2] = outer
+    return angles, outer[-1]
 
 
 def _carry(values: np.ndarray, ok: np.ndarray, last: np.ndarray):
