@@ -7,6 +7,10 @@ CPU seconds are ours, the wall also waits for a core). Memory is each writer's
 peak resident memory above the process before it started writing (the
 interpreter, numpy and the animation itself), in a fresh process per format,
 against the file's size. Targets: 1 s; 3x the output.
+
+Where the ``opensim`` package is installed (``.venv-opensim``), OpenSim's
+inverse kinematics on our ``.trc`` of the Plug-in Gait trial is timed beside
+our fit of the same trial.
 """
 
 from __future__ import annotations
@@ -88,5 +92,42 @@ def main() -> None:
                   f"{peak / size:10.2f}  {verdict(ok)}")
 
 
+def ik_against_fit() -> None:
+    """OpenSim's inverse kinematics on our .trc and .osim, against our own fit's time."""
+    try:
+        import opensim as osim
+    except ImportError:
+        print("opensim is not installed: no inverse kinematics timing")
+        return
+    from arms_animation.core.c3d import read_c3d
+    from arms_animation.core.fit import fit
+    from arms_animation.core.writers.osim import write_osim
+    from arms_animation.core.writers.trc import write_trc
+
+    recording = read_c3d(SAMPLE)
+    ours = best(lambda: fit(recording))
+    walk = fit(recording).animation
+    with tempfile.TemporaryDirectory() as folder:
+        trc, model = Path(folder) / "walk.trc", Path(folder) / "walk.osim"
+        write_trc(trc, walk)
+        write_osim(model, walk)
+        times = osim.TimeSeriesTableVec3(str(trc)).getIndependentColumn()
+
+        def ik() -> None:
+            tool = osim.InverseKinematicsTool()
+            tool.setModel(osim.Model(str(model)))
+            tool.setMarkerDataFileName(str(trc))
+            tool.setStartTime(times[0])
+            tool.setEndTime(times[-1])
+            tool.setResultsDir(folder)
+            tool.setOutputMotionFileName(str(Path(folder) / "ik.mot"))
+            tool.run()
+
+        theirs = best(ik, repeats=1)
+    print(f"Plug-in Gait trial, {walk.frames} frames: our fit {ours:.3f} s, "
+          f"OpenSim inverse kinematics on our .trc {theirs:.1f} s")
+
+
 if __name__ == "__main__":
     main()
+    ik_against_fit()

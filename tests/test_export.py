@@ -10,7 +10,7 @@ import subprocess
 import numpy as np
 import pytest
 from folders import snapshot
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from arms_animation.cli import main
@@ -51,6 +51,8 @@ def with_gap(animation, node="left_elbow", frames=slice(30, 40)):
 
 
 @settings(max_examples=200, deadline=None)
+@example([1.05, 2.5, 0.125, -0.375, 1.005], 2)  # halves in decimal, not in binary
+@example([1.05], 1)
 @given(st.lists(st.floats(-9.9e6, 9.9e6) | st.floats(-2, 2) | st.just(float("nan")),
                 min_size=1, max_size=12), st.integers(0, 6))
 def test_fast_text_is_what_printf_writes(numbers, decimals):

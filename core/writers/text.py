@@ -85,7 +85,12 @@ def rows(values: np.ndarray, decimals, sep: bytes = b"\t", end: bytes = b"\n") -
         raise ArmsAnimationError(f"a value of {magnitude.max():g} is too large to write "
                                  f"(the limit is {LIMIT:g})")
     scale = (10.0 ** places)
-    scaled = np.rint(magnitude * scale)
+    product = magnitude * scale
+    scaled = np.rint(product)
+    # A product that lands on a half exactly may stand for a value just above or below it
+    # (1.05 is 1.05000000000000004): those few rounded as printf does, from the exact value.
+    for i, j in np.argwhere(product - np.floor(product) == 0.5):
+        scaled[i, j] = float(f"{magnitude[i, j]:.{places[j]}f}".replace(".", ""))
     whole = np.floor(scaled / scale)  # exact: integers over a power of ten
     fraction = (scaled - whole * scale) * (10.0 ** (MAX_DECIMALS - places))
     negative = ((values < 0) & (scaled > 0)).astype(np.intp)
