@@ -114,8 +114,9 @@ def ik_against_fit() -> None:
         times = osim.TimeSeriesTableVec3(str(trc)).getIndependentColumn()
 
         def ik() -> None:
+            opened = osim.Model(str(model))  # held here: the tool does not own its model
             tool = osim.InverseKinematicsTool()
-            tool.setModel(osim.Model(str(model)))
+            tool.setModel(opened)
             tool.setMarkerDataFileName(str(trc))
             tool.setStartTime(times[0])
             tool.setEndTime(times[-1])
