@@ -1,6 +1,6 @@
-"""Two C3D files side by side: joint-angle and joint-position differences (issue 9, point 4).
+"""Two C3D files side by side: joint-angle and joint-position differences.
 
-Each file becomes a ``Trial``: its clinical angles (SPEC section 12) and,
+Each file becomes a ``Trial``: its clinical angles (``core/angles.py``) and,
 where it has them, its 15 joint centres. A file that carries all twelve angle
 points (ours with angles, a Plug-in Gait output) is read as it is; any other
 is fitted on the way with the default options. Curves are compared over time
@@ -17,9 +17,13 @@ import numpy as np
 from .angles import ANGLE_LABELS, ANGLE_SOURCES, anatomy, clinical_angles
 from .c3d import Recording, read_c3d
 from .errors import ArmsAnimationError
+from .marker_sets import joint_centres
 from .skeleton import INDEX, LABELS, MAIN_CHILD
+from .subject import body_frame
+from .vertical import decide, screen
 
 SAMPLES = 101  # 0, 1, ..., 100 % of a file or a cycle
+SAME_ROOT = 0.1  # m: roots closer than this (median) are one place; trials walk metres apart
 HINGE_LABELS = tuple(label for label in ANGLE_LABELS if anatomy(ANGLE_SOURCES[label][0]).hinge)
 
 
@@ -33,6 +37,7 @@ class Trial:
     positions: np.ndarray | None  # (frames, 15, 3) metres, NaN = missing; None: not known
     space: tuple[str, str, str] | None  # ("model" | "lab", X_SCREEN, Y_SCREEN) of positions
     strikes: dict[str, np.ndarray]  # "Left" / "Right" -> 0-based frames of foot strikes
+    events: int | None = None  # events in the file's EVENT group; None: it has no EVENT group
 
     @property
     def frames(self) -> int:
@@ -47,7 +52,7 @@ def trial(path: str) -> Trial:
     positions = _own_centres(recording)
     own = [label for label in ANGLE_LABELS if _is_angle(recording, label)]
     if len(own) == len(ANGLE_LABELS):
-        angles = {label: _degrees(recording, label) for label in ANGLE_LABELS}
+        angles = {label: recording.degrees(label) for label in ANGLE_LABELS}
         source = "the file's own angle points"
         if positions is None:
             positions = _measured_centres(recording)
@@ -66,19 +71,14 @@ def trial(path: str) -> Trial:
     space = None
     if positions is not None:
         still = np.nanmax(np.abs(positions[:, INDEX["back"]]), initial=0.0) < 1e-9
-        space = ("model" if still else "lab", recording.x_screen, recording.y_screen)
+        space = ("model" if still else "lab", *_screen(recording, positions))
+    events = len(recording.events()) if "EVENT" in recording.parameters else None
     return Trial(str(path), recording.rate, recording.first_frame, angles, source, positions,
-                 space, foot_strikes(recording))
+                 space, foot_strikes(recording), events)
 
 
 def _is_angle(recording: Recording, label: str) -> bool:
     return label in recording.labels and recording.types[recording.labels.index(label)] == "angle"
-
-
-def _degrees(recording: Recording, label: str) -> np.ndarray:
-    values = np.array(recording.point(label), dtype=float)
-    unit = recording.units[recording.labels.index(label)].strip().lower()
-    return np.degrees(values) if unit.startswith("rad") else values
 
 
 def _own_centres(recording: Recording) -> np.ndarray | None:
@@ -89,8 +89,6 @@ def _own_centres(recording: Recording) -> np.ndarray | None:
 
 
 def _measured_centres(recording: Recording) -> np.ndarray | None:
-    from .joint_centres import joint_centres
-
     try:
         return np.asarray(joint_centres(recording).positions, dtype=float)
     except ArmsAnimationError:  # no usable marker set: the angles alone are compared
@@ -107,18 +105,24 @@ def _masked(angles: dict[str, np.ndarray], valid: np.ndarray) -> dict[str, np.nd
     return out
 
 
+def _screen(recording: Recording, positions: np.ndarray) -> tuple[str, str]:
+    """The lab's screen axes, the vertical decided as the fit decides it."""
+    up, _ = decide(recording.y_screen, None, positions)
+    return screen(recording.x_screen, up)
+
+
 def foot_strikes(recording: Recording) -> dict[str, np.ndarray]:
     """EVENT "Foot Strike" frames per context ("Left", "Right"), 0-based, in the file's range.
 
-    C3D event times count from the first frame of the capture: time t is frame
-    t * rate + 1 (Vicon's convention); frames outside the file's are dropped.
+    The frame numbers come from the reader (``Recording.event_frames``); frames
+    outside the file's are dropped.
     """
     out: dict[str, list[int]] = {"Left": [], "Right": []}
-    for context, label, seconds in recording.events():
+    for context, label, number in recording.event_frames():
         side = context.capitalize()
         if label.lower() != "foot strike" or side not in out:
             continue
-        frame = int(round(seconds * recording.rate)) + 1 - recording.first_frame
+        frame = number - recording.first_frame
         if 0 <= frame < recording.frames:
             out[side].append(frame)
     return {side: np.array(sorted(set(frames)), dtype=int) for side, frames in out.items()}
@@ -130,8 +134,9 @@ def compare(a: Trial, b: Trial, *, frames_as_is: bool = False, cycles: bool = Fa
     """The differences as plain data (what the command line writes as JSON).
 
     ``{"angles": {label: {"rms_deg": [x, y, z]}}, "positions": {LABEL: {"rmse_mm": e}}, ...}``;
-    positions only when both files have joint centres in the same space; a
-    hinge's y and z, which do not apply, as 0; ``None`` where no sample is
+    positions only when both files have joint centres, and ``positions_as``
+    says how they were compared (as they stand, or after aligning the root);
+    a hinge's y and z, which do not apply, as 0; ``None`` where no sample is
     valid in both.
     """
     if frames_as_is:
@@ -154,8 +159,10 @@ def compare(a: Trial, b: Trial, *, frames_as_is: bool = False, cycles: bool = Fa
         "angles_from": [a.angles_from, b.angles_from],
         "angles": _angle_rms(a, b, cut_a, cut_b),
     }
-    if a.positions is not None and b.positions is not None and a.space == b.space:
-        result["positions"] = _position_rmse(a.positions, b.positions, cut_a, cut_b)
+    if a.positions is not None and b.positions is not None:
+        pa, pb = _on(a.positions, cut_a), _on(b.positions, cut_b)
+        result["positions_as"], pa, pb = _comparable(pa, pb, a.space == b.space)
+        result["positions"] = _position_rmse(pa, pb)
     if cycles:
         result["cycles"] = _per_cycle(a, b)
     return result
@@ -208,8 +215,33 @@ def _angle_rms(a: Trial, b: Trial, cut_a, cut_b, spans=None) -> dict:
     return out
 
 
-def _position_rmse(pa: np.ndarray, pb: np.ndarray, cut_a, cut_b) -> dict:
-    distance = np.linalg.norm(_on(pa, cut_a) - _on(pb, cut_b), axis=-1)  # (samples, 15)
+def _comparable(pa: np.ndarray, pb: np.ndarray, same_space: bool):
+    """How two files' joint centres compare, in words, and the positions to compare.
+
+    As they stand only where the roots run together (the same trial fitted
+    twice, or both at our model's origin); else the distance between where
+    two trials walked would swamp how: each file is then taken into its own
+    root frame (origin BACK, z toward NECK, x from LHJC to RHJC).
+    """
+    apart = np.linalg.norm(pa[:, INDEX["back"]] - pb[:, INDEX["back"]], axis=-1)
+    apart = apart[np.isfinite(apart)]
+    if same_space and apart.size and np.median(apart) < SAME_ROOT:
+        return (f"as they stand: the roots run together (median {np.median(apart) * 1000:.0f} mm "
+                "apart: the same trial, or both at our model's origin)"), pa, pb
+    return ("after aligning the root: each file's joint centres in its own root frame (origin "
+            "BACK, z toward NECK, x from LHJC to RHJC), as the files' roots do not run "
+            "together"), _in_root_frame(pa), _in_root_frame(pb)
+
+
+def _in_root_frame(p: np.ndarray) -> np.ndarray:
+    """(samples, 15, 3) joint centres relative to BACK, in the axes of the trunk's root."""
+    frame = body_frame(p[:, INDEX["back"]], p[:, INDEX["neck"]], p[:, INDEX["left_hip"]],
+                       p[:, INDEX["right_hip"]])  # columns x, y, z per sample
+    return (p - p[:, INDEX["back"]][:, None]) @ frame  # rows: R^T (p - back)
+
+
+def _position_rmse(pa: np.ndarray, pb: np.ndarray) -> dict:
+    distance = np.linalg.norm(pa - pb, axis=-1)  # (samples, 15)
     rmse = _rms(distance) * 1000.0
     return {label: {"rmse_mm": _number(rmse[i])} for i, label in enumerate(LABELS)}
 
@@ -223,10 +255,7 @@ def _per_cycle(a: Trial, b: Trial) -> dict:
             strikes = t.strikes.get(side, np.array([], dtype=int))
             spans.append(list(zip(strikes[:-1], strikes[1:], strict=True)))
         if not spans[0] or not spans[1]:
-            missing = a if not spans[0] else b
-            raise ArmsAnimationError(
-                f"{missing.path}: fewer than two {side.lower()} foot strikes in its EVENT "
-                "group, so no gait cycle to compare", option="cycles")
+            raise _no_cycles(a if not spans[0] else b, side)
         rows = []
         for span_a, span_b in zip(spans[0], spans[1], strict=False):
             labels = _angle_rms(a, b, None, None, spans=(span_a, span_b))
@@ -240,6 +269,20 @@ def _per_cycle(a: Trial, b: Trial) -> dict:
     return out
 
 
+def _no_cycles(t: Trial, side: str) -> ArmsAnimationError:
+    """Why ``t`` has no gait cycle on ``side``, and where foot strikes come from."""
+    where = ("no foot strikes to cut gait cycles at: mark them in Vicon Nexus or Mokka, or with "
+             "a gait-event detector, and compare again")
+    if t.events is None:
+        why = f"has no EVENT group, so {where}"
+    elif t.events == 0:
+        why = f"its EVENT group holds no events, so {where}"
+    else:
+        why = (f"fewer than two {side.lower()} foot strikes among the {t.events} events of its "
+               "EVENT group, so no gait cycle to compare")
+    return ArmsAnimationError(f"{t.path}: {why}", option="cycles")
+
+
 def table(result: dict) -> str:
     """The comparison as text columns: what the command prints."""
     lines = [f"{result['files'][0]}  vs  {result['files'][1]}", result["time"],
@@ -248,7 +291,7 @@ def table(result: dict) -> str:
     for label, value in result["angles"].items():
         lines.append(f"  {label:<32}" + "".join(_cell(v, 9) for v in value["rms_deg"]))
     if "positions" in result:
-        lines += ["", "joint centre RMSE (mm)"]
+        lines += ["", "joint centre RMSE (mm)", f"  compared {result['positions_as']}"]
         lines += [f"  {label:<32}{_cell(value['rmse_mm'], 9)}"
                   for label, value in result["positions"].items()]
     for side, rows in result.get("cycles", {}).items():
