@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from ..core.errors import ArmsAnimationError
-from .fit import _millimetres
+from . import fit as fit_command
 
 FORMATS = {"bvh": ".bvh", "trc": ".trc", "mot": ".mot", "osim": ".osim", "csv": ".csv"}
 WITH_MARKERS = ("trc", "csv")
@@ -34,21 +34,9 @@ def add(commands) -> None:
     motion.add_argument("--stature", type=float, help="body height in metres")
     motion.add_argument("--fps", type=float, help="frame rate (keys are rescaled in time)")
     motion.add_argument("--frames", type=int, help="frame count (keys are rescaled in time)")
-    recording = p.add_argument_group("a recording (as fit takes it)")
-    recording.add_argument("--markers", default="auto", metavar="auto|NAME|MAP.toml",
-                           help="which markers make the joint centres (docs/marker-sets.md)")
-    recording.add_argument("--static", metavar="STATIC.c3d",
-                           help="take the subject's offsets from this standing trial")
-    recording.add_argument("--marker-diameter", type=_millimetres, metavar="MM",
-                           help="marker diameter in mm (default: the file's PROCESSING value)")
-    recording.add_argument("--refine", action="store_true", help="refine the fit by least "
-                           "squares")
-    recording.add_argument("--fill-gaps", type=int, default=0, metavar="N",
-                           help="interpolate gaps of at most N frames in the joint centres")
-    recording.add_argument("--lowpass", type=float, default=0.0, metavar="HZ",
-                           help="zero-lag Butterworth low-pass of the joint centres")
-    p.add_argument("--clamp", action="store_true",
-                   help="limit articulations to the anatomical ranges")
+    recording = p.add_argument_group("a recording (as fit takes it; --clamp also a motion)")
+    fit_command.add_options(recording)
+    p.set_defaults(angles=False)  # the clinical angles belong to the fitted C3D, not here
     p.set_defaults(run=run)
 
 
@@ -120,14 +108,11 @@ def _motion(args: argparse.Namespace):
 def _fitted(args: argparse.Namespace):
     from ..core.c3d import read_c3d
     from ..core.fit import fit
-    from ..core.fit_options import FitOptions
 
     if args.stature is not None or args.fps is not None or args.frames is not None:
         raise ArmsAnimationError(f"{args.input}: a stature, rate or frame count applies only "
                                  "to a motion; a recording has its own", option="stature")
-    options = FitOptions(markers=args.markers, static=args.static,
-                         marker_diameter=args.marker_diameter, refine=args.refine,
-                         fill_gaps=args.fill_gaps, lowpass=args.lowpass, clamp=args.clamp)
+    options = fit_command.options_from(args)
     recording = read_c3d(args.input)
     result = fit(recording, options)
     markers = None

@@ -214,7 +214,8 @@ def test_the_panel_shows_the_error_of_each_joint(scene):
                          "HEAD": {"rmse_mm": None, "max_mm": None}}}
     add_recording_model(scene, walking(), report, "walking", "/lab/walking.c3d")
     log = drawn(VIEW3D_PT_arms_animation)
-    assert {"arms_animation.import_recording", "arms_animation.side_by_side"} <= set(log)
+    assert {"arms_animation.import_recording", "arms_animation.side_by_side",
+            "arms_animation.retarget"} <= set(log)
     assert "Fit of walking.c3d" in log
     assert "RMSE: 4.9 mm (limb joints)" in log and "Frames fitted: 120 of 125" in log
     assert "LKJC: 3.2 mm RMSE, 9.5 max" in log and "HEAD: not fitted" in log
@@ -225,10 +226,10 @@ def test_the_marker_set_dropdown_offers_every_set_and_fits_by_it(scene):
 
     operator = bpy.ops.arms_animation.import_recording.get_rna_type()
     items = [item.identifier for item in operator.properties["markers"].enum_items]
-    assert items == ["auto", *MARKER_SETS, "FILE"]
+    assert items == ["AUTO", *(name.upper().replace("-", "_") for name in MARKER_SETS), "FILE"]
     labels = [item.name for item in operator.properties["markers"].enum_items]
     assert labels[1:-1] == [s.label for s in MARKER_SETS.values()]
-    result = bpy.ops.arms_animation.import_recording(filepath=str(PIG), markers="plug-in-gait")
+    result = bpy.ops.arms_animation.import_recording(filepath=str(PIG), markers="PLUG_IN_GAIT")
     assert result == {"FINISHED"}
     (model,) = find_models(scene)
     assert report_of(model)["markers"] == "plug-in-gait"
