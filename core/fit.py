@@ -120,7 +120,10 @@ def fit_centres(centres, rate: float, *, first_frame: int = 1,
         subject = Subject(subject.offsets, subject.lengths, spread(work, subject.lengths),
                           subject.warnings)
     warnings += subject.warnings
-    articulations, root = closed_form(work, subject.offsets, forward)
+    # Segments rigid to round-off (a file we wrote, not a measurement): every limb plane holds.
+    known = subject.spread[np.isfinite(subject.spread)]
+    exact = bool(known.size) and bool(known.max() < RIGID)
+    articulations, root = closed_form(work, subject.offsets, forward, exact=exact)
     if not np.isfinite(root).all(axis=1).any():
         raise _nothing_fitted(name, measured, centres.warnings)
     if options.refine:
@@ -292,6 +295,7 @@ TWIST_SUPPORT = np.sin(np.radians(4.0)) ** 2  # a neighbourhood bent less is int
 SURE = np.radians(12.0)  # bent this much, a limb's own plane holds against a few mm of noise
 # Centres without noise (float32 millimetres of a file of ours) define the plane from here on.
 EXACT_STRAIGHT = np.radians(0.01)
+RIGID = 1e-5  # m: segments this rigid (RMS) are joint centres without noise, not a measurement
 
 
 def limb(parent_turn, joint, child, grand, child_offset, grand_offset, sign, exact=False):

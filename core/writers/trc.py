@@ -1,0 +1,88 @@
+"""The joint centres (and, on request, other points) as an OpenSim ``.trc`` marker file.
+
+The layout OpenSim's TRCFileAdapter reads: the ``PathFileType`` line, the
+eight keys and their values, ``Frame#``/``Time`` and the labels (each over its
+three columns), ``X1 Y1 Z1 ...``, a blank line, then one tab-separated row a
+frame; a point missing from a frame is three empty fields. Coordinates are in
+millimetres in the files' Y-up frame (``axes``), the same frame as the
+``.osim`` model, so inverse kinematics needs no rotation of the data. Each
+joint centre ``LKJC`` ... comes with its axis point ``LKJC_X``: what the
+centres alone leave free (a thigh's twist over a straight knee), it fixes.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from .. import quaternion as quat
+from ..model import evaluate
+from ..pipeline import Animation
+from ..skeleton import LABELS
+from . import text
+from .axes import file_motion
+from .coordinates import AXIS_POINT, axis_label
+from .names import safe_names
+from .stream import write_blocks
+
+DECIMALS = 4  # 0.1 micrometre in mm: far below any marker's noise
+
+
+def write_trc(path: str | os.PathLike, animation: Animation,
+              markers: Mapping[str, np.ndarray] | None = None) -> tuple[str, ...]:
+    """Write the 15 joint centres, their axis points ``LABEL_X`` (``coordinates``), and
+    ``markers`` (label -> (frames, 3) m in the lab) if given."""
+    motion = file_motion(animation)
+    warnings = list(motion.warnings)
+    labels = list(LABELS) + [axis_label(label) for label in LABELS]
+    extra = None
+    if markers:
+        names, warning = safe_names(list(markers), taken=labels)
+        if warning:
+            warnings.append(warning)
+        labels += names
+        extra = np.stack([np.asarray(v, float) for v in markers.values()], 1)
+    write_blocks(path, _chunks(Path(path).name, animation, motion, labels, extra))
+    return tuple(warnings)
+
+
+def axis_points(animation: Animation, start: int = 0, stop: int | None = None) -> np.ndarray:
+    """``(n, 15, 3)`` metres in the lab for frames ``start:stop``: each joint centre moved
+    ``AXIS_POINT`` along its body's X axis; NaN where the fit left the joint out."""
+    span = slice(start, stop)
+    art = np.array(animation.articulations[span], dtype=float)
+    art[~np.isfinite(art).all(axis=2)] = (1.0, 0.0, 0.0, 0.0)
+    _, turns = evaluate(art, animation.offsets)
+    points = animation.positions[span] + quat.rotate(turns, np.array([AXIS_POINT, 0.0, 0.0]))
+    if animation.valid is not None:
+        points[~animation.valid[span]] = np.nan
+    return points
+
+
+def _chunks(name: str, animation: Animation, motion, labels: list[str], extra):
+    frames, count = animation.frames, len(labels)
+    rate = f"{animation.fps:g}"
+    header = [
+        f"PathFileType\t4\t(X/Y/Z)\t{name}",
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
+        "OrigDataStartFrame\tOrigNumFrames",
+        f"{rate}\t{rate}\t{frames}\t{count}\tmm\t{rate}\t{animation.first_frame}\t{frames}",
+        "Frame#\tTime\t" + "\t".join(f"{label}\t\t" for label in labels).rstrip("\t"),
+        "\t\t" + "\t".join(f"X{i}\tY{i}\tZ{i}" for i in range(1, count + 1)),
+        "",
+    ]
+    yield ("\n".join(header) + "\n").encode("utf-8")
+    decimals = [0, 6] + [DECIMALS] * (3 * count)
+    lab = motion.lab
+    for block in motion.blocks():
+        start, stop = block.start, block.start + len(block.root)
+        parts = [block.positions, axis_points(animation, start, stop) @ lab.T]
+        if extra is not None:
+            parts.append(extra[start:stop] @ lab.T)
+        points = np.concatenate(parts, axis=1).reshape(stop - start, -1) * 1000.0
+        number = animation.first_frame + np.arange(start, stop)
+        time = (number - 1) / animation.fps  # the C3D's clock: frame 1 at 0 s
+        yield text.rows(np.column_stack((number, time, points)), decimals, b"\t")
