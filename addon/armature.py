@@ -1,4 +1,5 @@
-"""The model as a Blender armature (SPEC section 9): one bone per node, rest = neutral pose.
+"""The model as a Blender armature : one bone per node, rest = neutral pose
+(docs/model.md, the Blender mapping).
 
 The rest pose comes from the model's offsets (a stature's or a subject's), so
 a synthetic motion and a fitted recording are built the same way. A scene may

@@ -1,4 +1,4 @@
-"""Clinical angles (SPEC 12) of a whole motion, against evaluating its positions in the same run.
+"""Clinical angles of a whole motion, against evaluating its positions in the same run.
 
 Run: ``python benchmarks/angles_speed.py``. Prints the time per frame of both
 and their ratio; no asserts.

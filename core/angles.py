@@ -1,4 +1,5 @@
-"""Anatomical decompositions (SPEC section 12): articulations to clinical angles and back.
+"""Anatomical decompositions : articulations to clinical angles and back
+(docs/model.md, joint angles).
 
 Clinical angles are measured from the anatomical position (standing, arms
 hanging, palms forward). For a joint with articulation q and anatomical
@@ -11,7 +12,7 @@ tilt), internal (+) / external rotation (spine and pelvis: axial rotation).
 A left joint is read as the mirror image of a right one (reflection in the
 X = 0 plane), so both sides give the same numbers for mirrored poses.
 
-SPEC section 12 tabulates the hips, knees, shoulders, elbows, spine and
+The table below gives the hips, knees, shoulders, elbows, spine and
 pelvis. The leaves follow the same rule: the head as the spine, the ankles as
 the hips (x dorsiflexion, y eversion, z internal rotation), the wrists with
 X-Z-Y (the forearm lies along Y: x flexion, y radial deviation, z pronation).

@@ -1,4 +1,5 @@
-"""Segment lengths from stature, and the neutral pose built from them (SPEC section 3).
+"""Segment lengths from stature, and the neutral pose built from them
+(docs/model.md, the neutral pose).
 
 Fractions of stature H from D. A. Winter, *Biomechanics and Motor Control of
 Human Movement*, 4th ed., Wiley 2009, Fig. 4.1 (after Drillis and Contini):

@@ -1,4 +1,4 @@
-"""Fit the tree to a recording (SPEC section 11): joint centres -> offsets -> articulations.
+"""Fit the tree to a recording (docs/fitting.md): joint centres -> offsets -> articulations.
 
 The closed form, every frame at once: the two rigid clusters (``back`` with
 the hips and ``neck``; ``neck`` with the head and shoulders) by a least-squares
@@ -36,7 +36,7 @@ from .vertical import MODEL_SCREEN
 from .vertical import screen as screen_axes
 
 X, Y = np.eye(3)[0], np.eye(3)[1]
-STRAIGHT = np.radians(2.0)  # below this bend a limb's plane is undefined (SPEC 11: 2 deg best)
+STRAIGHT = np.radians(2.0)  # below this bend a limb's plane is undefined (measured best)
 BENT = np.radians(20.0)  # above it the hinge's side is plain: sets the twist's reference
 _NEWTON = 12  # steps from the bound: quadratic convergence, round-off long before 12
 _STAND_IN = 0.01  # weight of the stand-in direction: it settles only what the points leave open

@@ -111,7 +111,7 @@ def _summary(path, frames, first_frame, rate, point_units, labels, descriptions,
 
 
 def summary_json(s: C3DSummary) -> dict:
-    """The object the command line prints as JSON (issue 6, point 4)."""
+    """The object the command line prints as JSON."""
     return {
         "file": s.path, "frames": s.frames, "first_frame": s.first_frame, "rate": s.rate,
         "units": s.units,

@@ -1,4 +1,4 @@
-"""Anatomical ranges of motion (SPEC section 8): check or clamp articulations.
+"""Anatomical ranges of motion (docs/model.md, anatomical limits): check or clamp articulations.
 
 Angles are anatomical, measured from the anatomical position (arms hanging,
 palms forward), not from the neutral pose: an identity shoulder articulation

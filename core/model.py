@@ -1,6 +1,6 @@
 """The paper's hierarchical model: nodes with an offset and an articulation.
 
-``G(node) = G(parent) . Translate(offset) . Rotate(articulation)`` (SPEC section 2);
+``G(node) = G(parent) . Translate(offset) . Rotate(articulation)`` (docs/model.md, the tree);
 a node's position is the translation part of ``G(node)``.
 
 Two evaluators share that rule. ``Node.update`` is the paper's recursion
@@ -57,8 +57,8 @@ class Node:
 class HierarchicalModel:
     """The 15 nodes built into the paper's tree, rooted at ``back``.
 
-    The offsets are a stature's (SPEC section 3) or a subject's own ``(15, 3)``
-    (SPEC section 11).
+    The offsets are a stature's (docs/model.md, the neutral pose) or a subject's own ``(15, 3)``
+    (docs/fitting.md).
     """
 
     def __init__(self, stature: float = DEFAULT_STATURE, frames: int = 1,

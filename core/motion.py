@@ -1,9 +1,9 @@
-"""Motions as data: the TOML format of SPEC section 6, and its evaluation.
+"""Motions as data: the TOML format of docs/motion-format.md, and its evaluation.
 
 A motion file names key frames per joint; between keys the articulation is
 the SLERP of the two keys. A key gives its pose as clinical angles
 (``flexion``, ``abduction``, ``rotation``; a shoulder also ``plane``,
-``elevation``, ``rotation``: SPEC section 12), as an axis and an angle, or
+``elevation``, ``rotation``: docs/model.md, joint angles), as an axis and an angle, or
 as a quaternion. The paper's two animations ship as motion files
 (``motions/``) and load through this same code as a user's own file.
 """
@@ -55,7 +55,7 @@ class Motion:
     tracks: dict[str, Track] = field(default_factory=dict)
     stature: float | None = None
     source: str = "<motion>"
-    # A fitted motion (SPEC section 11) also carries its subject and its path:
+    # A fitted motion (docs/fitting.md) also carries its subject and its path:
     offsets: np.ndarray | None = None  # (15, 3) metres; None: from the stature
     root: RootTrack | None = None  # None: the root stays at the origin
     limits: str = "enforce"  # "report": out-of-range frames warn (measured motion)

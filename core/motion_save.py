@@ -1,4 +1,4 @@
-"""An animation saved as a motion file (SPEC section 6) that ``generate`` loads again.
+"""An animation saved as a motion file (docs/motion-format.md) that ``generate`` loads again.
 
 Keys at every frame reproduce the animation to the digits written. With a
 tolerance, each joint keeps only the keys that SLERP between its kept

@@ -27,7 +27,7 @@ class Animation:
     positions: np.ndarray  # (frames, 15, 3), metres
     offsets: np.ndarray  # (15, 3), metres: the neutral pose (a stature's, or a subject's)
     warnings: tuple[str, ...] = ()
-    # A fitted recording also carries where it came from (SPEC section 11):
+    # A fitted recording also carries where it came from (docs/fitting.md):
     root: np.ndarray | None = None  # (frames, 3) metres, lab frame; None: at the origin
     valid: np.ndarray | None = None  # (frames, 15) bool; None: every sample valid
     first_frame: int = 1  # the number of the first frame in a C3D file
@@ -49,7 +49,7 @@ def build(
     """Load (a built-in name, a path or a parsed Motion), retime, limit, evaluate.
 
     Stature: the argument, else the motion file's, else the default 1.75 m; a
-    fitted motion's own offsets and root translation stand instead (SPEC 11).
+    fitted motion's own offsets and root translation stand instead.
     """
     motion = source if isinstance(source, motions.Motion) else motions.load(source)
     if fps is not None or frames is not None:

@@ -1,4 +1,4 @@
-"""Print the README's table: clinical angles (SPEC 12) at the paper's figure frames.
+"""Print the README's table: clinical angles at the paper's figure frames.
 
 Run: ``python scripts/angle_table.py``. The README's table is this script's
 output (a test holds them equal), so the numbers are the code's, not typed.

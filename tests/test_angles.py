@@ -1,4 +1,5 @@
-"""Clinical joint angles (SPEC section 12): the paper's animations, round trips, conventions."""
+"""Clinical joint angles : the paper's animations, round trips, conventions
+(docs/model.md, joint angles)."""
 
 
 import numpy as np
@@ -221,7 +222,7 @@ def test_the_pelvis_reads_alike_in_a_lab_of_any_vertical(up, raw):
 @pytest.mark.parametrize("node", [n for n in BALL if n != "back"])
 def test_cardan_components_move_the_segment_the_way_the_limits_name_them(node):
     """Flexion swings the segment to the front, abduction to the outside, rotation twists it
-    internally: the same words as the ranges of SPEC section 8 use."""
+    internally: the same words as the anatomical ranges use."""
     direction, twist = angles.swing_twist(node, angles.articulation(node, [30, 0, 0]))
     assert np.isclose(angles.elevation_plane(node, direction)[1], 90) and np.isclose(twist, 0)
     direction, twist = angles.swing_twist(node, angles.articulation(node, [0, 30, 0]))
@@ -229,7 +230,7 @@ def test_cardan_components_move_the_segment_the_way_the_limits_name_them(node):
     _, twist = angles.swing_twist(node, angles.articulation(node, [0, 0, 30]))
     if skeleton.side(node):
         assert np.isclose(twist, 30)
-    else:  # the spine's axial rotation is to the left (SPEC 12); its range is symmetric
+    else:  # the spine's axial rotation is to the left; its range is symmetric
         assert np.isclose(abs(twist), 30)
     for values in ([30, 0, 0], [0, 30, 0], [0, 0, 30]):
         elevation = angles.elevation_plane(node, angles.swing_twist(

@@ -135,7 +135,7 @@ def test_big_endian_and_integer_copies_of_one_trial_agree():
         assert np.abs(rec.points[both] - ints.points[both]).max() < 1e-4  # 0.1 mm of rounding
 
 
-# Reproducers for each tolerance rule of SPEC section 10, made from a file we write and
+# Reproducers for each tolerance rule of docs/c3d-reading.md, made from a file we write and
 # patched byte by byte; each rule both ways: the tolerated file reads right, a truly
 # damaged one is refused in one line.
 
@@ -352,7 +352,7 @@ def test_a_long_file_we_write_reads_whole(tmp_path):
                                          (65535.0, False), (float("nan"), False),
                                          (2.0**32 - 256, False), (2.0**32 + 512, True)])
 def test_the_fourth_float_is_read_as_a_signed_16_bit_word(ours, word, valid):
-    """SPEC 10: converted to an integer, its low 16 bits signed (65535.0 is invalid)."""
+    """As C3D readers do: converted to an integer, its low 16 bits signed (65535.0 is invalid)."""
     from arms_animation.core.c3d.format import inspect_c3d
 
     path, pos = ours

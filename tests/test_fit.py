@@ -1,4 +1,4 @@
-"""The fit (SPEC section 11): synthetic joint centres with known offsets and root, then samples."""
+"""The fit (docs/fitting.md): synthetic joint centres with known offsets and root, then samples."""
 
 import dataclasses
 import json

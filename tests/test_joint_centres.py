@@ -53,7 +53,7 @@ def _pelvis(rotation=None, shift=None, half_width=0.1, depth=0.15):
 
 
 def test_davis_hip_gives_the_sample_subjects_published_offsets():
-    """SPEC 11: LegLength 800, ATD 54.48, r 8 mm give X, Y, Z = -38.64, +-63.18, -83.32 mm."""
+    """Davis hip: LegLength 800, ATD 54.48, r 8 mm give X, Y, Z = -38.64, +-63.18, -83.32 mm."""
     lasi, rasi, sacr = _pelvis(half_width=0.1999019928 / 2)
     options = dict(leg_length=0.8, asis_trochanter=0.05448, inter_asis=0.1999019928,
                    marker_radius=0.008)

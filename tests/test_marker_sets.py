@@ -18,7 +18,7 @@ from arms_animation.core.vectors import midpoint
 REPO = Path(__file__).resolve().parents[1]
 MAPPING = REPO / "docs" / "examples" / "dynamic-mapping.toml"
 LIMBS = [n for n in NODES if n not in ("back", "neck", "head")]
-# Plug-in Gait's own outputs for each limb joint centre (SPEC 11).
+# Plug-in Gait's own outputs for each limb joint centre.
 OUTPUTS = {"hip": "FEP", "knee": "FEO", "ankle": "TIO", "shoulder": "CLO", "elbow": "HUO",
            "wrist": "RAO"}
 
@@ -79,7 +79,7 @@ def test_plug_in_gait_from_markers_reproduces_the_files_own_outputs_in_every_fra
     for node in LIMBS:
         error = _distance_mm(centres.positions[:, INDEX[node]], _output(pig, node))
         assert np.isfinite(error).all(), node
-        assert error.max() < 0.01, (node, error.max())   # SPEC asks 1 mm; it is exact
+        assert error.max() < 0.01, (node, error.max())   # 1 mm is the target; it is exact
     assert centres.rules["left_knee"] == "Plug-in Gait chord (LTHI, LHJC, LKNE)"
     assert not centres.approximate
 

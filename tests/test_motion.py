@@ -1,4 +1,4 @@
-"""Motion files: the format of SPEC section 6, its interpolation, retiming and limits."""
+"""Motion files: the format of docs/motion-format.md, its interpolation, retiming and limits."""
 
 import re
 import textwrap

@@ -1,4 +1,5 @@
-"""The paper's two animations, frame by frame, against SPEC sections 4 and 5."""
+"""The paper's two animations, frame by frame, against docs/model.md
+(timing and the paper's two animations)."""
 
 import numpy as np
 import pytest
@@ -36,7 +37,7 @@ def test_legs_head_and_back_do_not_move(animation):
 
 def test_bending_elbow_angles_follow_the_papers_timing():
     bending = pipeline.build("bending")
-    p = 1 - np.abs(1 - 2 * (FRAMES - 1) / 124)  # SPEC section 4
+    p = 1 - np.abs(1 - 2 * (FRAMES - 1) / 124)  # docs/model.md, timing
     for side, expected in (("left", 135 * p), ("right", 135 * (1 - p))):
         upper = at(bending, f"{side}_elbow") - at(bending, f"{side}_shoulder")
         fore = at(bending, f"{side}_wrist") - at(bending, f"{side}_elbow")

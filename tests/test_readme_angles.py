@@ -1,4 +1,4 @@
-"""The README's angle table is what the code computes (issue 9, point 5)."""
+"""The README's angle table is what the code computes."""
 
 import subprocess
 import sys

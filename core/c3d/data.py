@@ -17,7 +17,7 @@ CHUNK_BYTES = 1 << 22  # 4 MiB: long sequential reads, small next to any result
 
 
 def validity(word: np.ndarray, is_float: bool) -> np.ndarray:
-    """The fourth value of each sample as the signed 16-bit word of SPEC section 10.
+    """The fourth value of each sample as the signed 16-bit word docs/c3d-reading.md describes.
 
     Float files: the value converted to an integer, its low 16 bits read as a
     signed word (65535.0 is invalid, as BTK reads it); NaN or infinite: invalid.

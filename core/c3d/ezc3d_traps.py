@@ -1,7 +1,7 @@
 """The header and parameter section of the files we write: made by ezc3d, then fixed.
 
 ezc3d (1.7.2) stays the writer of these two sections, and every trap of it that
-the project stands between the user and is owned here (SPEC section 7):
+the project stands between the user and is owned here (docs/model.md, the C3D layout):
 
 - a missing POINT:RATE aborts the interpreter: it is always set;
 - with no analog channels it writes ANALOG:RATE 0 (some readers divide by it)

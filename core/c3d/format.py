@@ -1,7 +1,7 @@
 """The C3D format, decoded once: header, parameter section, processor types, data layout.
 
 :func:`inspect_c3d` reads the header and the parameter section (never the
-data) and settles where every frame lies, following SPEC section 10 and what
+data) and settles where every frame lies, following docs/c3d-reading.md and what
 BTK (the library behind Mokka) reads: tolerable quirks become one-line
 warnings, true damage an :class:`ArmsAnimationError` naming the file. Every
 size is checked against the file's size before anything is allocated, so a
@@ -146,7 +146,7 @@ def open_regular(path: str):
 
 
 class _Walk:
-    """The parameter records, walked once with every bound checked (SPEC section 10)."""
+    """The parameter records, walked once with every bound checked (docs/c3d-reading.md)."""
 
     def __init__(self, path: str, buf: bytes, base: int, processor: int, data_start: int):
         self.path, self.buf, self.base, self.processor = path, buf, base, processor
@@ -344,8 +344,9 @@ def _inspect(p: str, fh, size: int) -> C3DStructure:
 
 
 def _scale(p: str, scale: float, param: Parameter | None, warnings: list[str]) -> float:
-    """The header's scale; POINT:SCALE only where the header's is unusable (SPEC 10, BTK:
-    c3d.org's MACsample.c3d reads in plausible millimetres only that way)."""
+    """The header's scale; POINT:SCALE only where the header's is unusable
+    (docs/c3d-reading.md, BTK: c3d.org's MACsample.c3d reads in plausible millimetres only
+    that way)."""
     given = float(param.numbers()[0]) if param is not None and param.type == 4 \
         and param.data else None
     if not (np.isfinite(scale) and scale != 0 and abs(scale) < 1e30):
@@ -433,7 +434,7 @@ def _words32(param: Parameter | None) -> int | None:
 
 
 def _frames(p: str, params: dict, first: int, last: int, warnings: list[str]) -> tuple[int, int]:
-    """First frame and frame count, by SPEC section 10's order of precedence."""
+    """First frame and frame count, by the order of precedence in docs/c3d-reading.md."""
     trial, point = params.get("TRIAL", {}), params.get("POINT", {})
     start, end = _words32(trial.get("ACTUAL_START_FIELD")), _words32(trial.get("ACTUAL_END_FIELD"))
     # the first and the last frame follow mirrored rules: parallel by nature, kept side by side

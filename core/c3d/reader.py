@@ -187,7 +187,7 @@ def _types_and_units(s: C3DStructure, labels: list[str], point_units: str):
 
 
 def read_c3d(path: str | os.PathLike, *, zero_is_gap: bool = False) -> Recording:
-    """Read ``path`` as SPEC section 10 says; ArmsAnimationError (one line) if it is damaged.
+    """Read ``path`` as docs/c3d-reading.md says; ArmsAnimationError (one line) if it is damaged.
 
     ``zero_is_gap``: an exact (0, 0, 0) is an invalid sample (systems that mark gaps so);
     by default it is a valid point at the origin.

@@ -1,4 +1,4 @@
-"""Write point trajectories, and joint angles beside them, to C3D (SPEC section 7).
+"""Write point trajectories, and joint angles beside them, to C3D (docs/model.md, the C3D layout).
 
 Who owns what in :mod:`.c3d`: :mod:`.format` decodes the format (header,
 parameter records, processor types); :mod:`.ezc3d_traps` has ezc3d write the
@@ -37,7 +37,7 @@ from ..vertical import AXES, MODEL_SCREEN
 from .ezc3d_traps import HEADER_FRAME_LIMIT, padding, sections
 from .format import BLOCK, inspect_c3d
 
-MAX_LABEL = 16  # SPEC section 7; C3D readers commonly allow 16 (older ones 4)
+MAX_LABEL = 16  # docs/model.md, the C3D layout; C3D readers commonly allow 16 (older ones 4)
 MAX_ANGLE_LABEL = 32  # Plug-in Gait's own angle labels run to 19 ("LFootProgressAngles")
 MAX_DESCRIPTION = 32  # the customary C3D limit for POINT:DESCRIPTIONS entries
 MAX_FRAMES = 2**24  # POINT:LONG_FRAMES is a 32-bit float: exact up to here

@@ -1,4 +1,4 @@
-"""The armature and its keys against the core (SPEC section 9)."""
+"""The armature and its keys against the core (docs/model.md, the Blender mapping)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A recording on an armature: import, markers, several models side by side (issue 8)."""
+"""A recording on an armature: import, markers, several models side by side."""
 
 from __future__ import annotations
 
