@@ -1,4 +1,4 @@
-"""The model as a Blender armature : one bone per node, rest = neutral pose
+"""The model as a Blender armature: one bone per node, rest = neutral pose
 (docs/model.md, the Blender mapping).
 
 The rest pose comes from the model's offsets (a stature's or a subject's), so

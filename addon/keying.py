@@ -1,4 +1,4 @@
-"""Articulations onto pose bones : one LINEAR key per frame, arrays in one go
+"""Articulations onto pose bones: one LINEAR key per frame, arrays in one go
 (docs/model.md, the Blender mapping).
 
 ``q_bone = M^-1 q M`` turns a node's articulation (axes parallel to its

@@ -1,4 +1,4 @@
-"""Anatomical decompositions : articulations to clinical angles and back
+"""Anatomical decompositions: articulations to clinical angles and back
 (docs/model.md, joint angles).
 
 Clinical angles are measured from the anatomical position (standing, arms

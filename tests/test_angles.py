@@ -1,4 +1,4 @@
-"""Clinical joint angles : the paper's animations, round trips, conventions
+"""Clinical joint angles: the paper's animations, round trips, conventions
 (docs/model.md, joint angles)."""
 
 

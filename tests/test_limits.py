@@ -1,4 +1,4 @@
-"""Anatomical ranges : what is refused, what is allowed, what clamping does
+"""Anatomical ranges: what is refused, what is allowed, what clamping does
 (docs/model.md, anatomical limits)."""
 
 import numpy as np
