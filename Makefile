@@ -1,6 +1,7 @@
 # Two commands on a fresh machine with Python 3.11 and make:
 #   make demo   both paper animations as C3D, their figure frames as PNG, the extension zip
-#   make test   lint and the whole test suite (core and Blender; the core again on numpy 2)
+#   make test   lint and the whole test suite (core and Blender; the core again on numpy 2);
+#               CI adds Blender 4.2 (make test-bpy42) and OpenSim (make test-opensim)
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -22,8 +23,9 @@ demo: $(VENV)/.installed
 
 test: $(VENV)/.installed $(VENV)-numpy2/.installed chromium js
 	$(PY) -m ruff check .
-	$(PY) -m pytest
-	$(VENV)-numpy2/bin/python -m pytest -p no:cacheprovider tests --ignore=tests/blender
+	$(PY) -m pytest --ignore=tests/in_opensim
+	$(VENV)-numpy2/bin/python -m pytest -p no:cacheprovider tests --ignore=tests/blender \
+		--ignore=tests/in_opensim
 
 # The browser the viewer's tests drive: the system's chromium (Playwright downloads none).
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
