@@ -1,12 +1,14 @@
-"""Level feet on the lab's floor for a take whose fit leaves the ankles unturned.
+"""Level feet on the lab's floor for a take whose fit leaves an ankle unturned.
 
-The fit has no foot (the ankle is a leaf of the tree, its articulation the
-identity), so drawn as it is the foot box turns with the shank and its toe or
-heel digs into the floor at every step. Where every ankle articulation of a
-take is the identity, the ankle is keyed instead to keep the foot level,
+Without Plug-in Gait's foot markers the fit has no foot (the ankle is a leaf
+of the tree, its articulation the identity), so drawn as it is the foot box
+turns with the shank and its toe or heel digs into the floor at every step.
+Where every articulation of an ankle is the identity, that ankle is keyed
+instead to keep the foot level,
 pointing where the shank faces, and the foot box reaches down to the floor
 from the subject's own lowest ankle height; the joint positions (and a C3D
-exported from Blender) do not change: the ankle moves no joint.
+exported from Blender) do not change: the ankle moves no joint. An ankle the
+fit turned with a measured foot is keyed as fitted.
 """
 
 from __future__ import annotations
@@ -23,27 +25,32 @@ from ..core.skeleton import INDEX, PARENT_INDEX
 ANKLES = ("left_ankle", "right_ankle")
 
 
-def unturned(animation: Animation) -> bool:
-    """Whether the fit left both ankles at the identity (no foot fitted)."""
-    ankles = animation.articulations[:, [INDEX[a] for a in ANKLES]]
-    known = ankles[np.isfinite(ankles).all(axis=-1)]
-    return bool(len(known)) and bool(np.allclose(np.abs(known[:, 0]), 1.0, atol=1e-9))
+def unturned(animation: Animation) -> tuple[str, ...]:
+    """The ankles the fit left at the identity in every frame (no foot fitted)."""
+    out = []
+    for ankle in ANKLES:
+        turns = animation.articulations[:, INDEX[ankle]]
+        known = turns[np.isfinite(turns).all(axis=-1)]
+        if len(known) and np.allclose(np.abs(known[:, 0]), 1.0, atol=1e-9):
+            out.append(ankle)
+    return tuple(out)
 
 
 def level_feet(animation: Animation) -> Animation:
-    """The animation with each ankle turned so the foot stays level and faces the shank's way
-    (the articulations only; positions and everything else as they were)."""
-    if not unturned(animation) or animation.root is None:
+    """The animation with each unturned ankle turned so the foot stays level and faces the
+    shank's way (the articulations only; positions and everything else as they were)."""
+    level = unturned(animation)
+    if not level or animation.root is None:
         return animation
     articulations = animation.articulations.copy()
     with np.errstate(invalid="ignore"):  # NaN where the fit left a joint above out
         _, turns = evaluate(articulations, animation.offsets)
-    for ankle in ANKLES:
+    for ankle in level:
         shank = turns[:, PARENT_INDEX[INDEX[ankle]]]
         forward = quat.rotate(shank, (0.0, 1.0, 0.0))
         yaw = np.arctan2(-forward[:, 0], forward[:, 1])
-        level = quat.from_axis_angle((0.0, 0.0, 1.0), yaw)
-        local = quat.multiply(quat.conjugate(shank), level)
+        flat = quat.from_axis_angle((0.0, 0.0, 1.0), yaw)
+        local = quat.multiply(quat.conjugate(shank), flat)
         keep = np.isfinite(local).all(axis=-1)  # elsewhere the foot goes with the held shank
         articulations[keep, INDEX[ankle]] = local[keep]
     return dataclasses.replace(animation, articulations=articulations)

@@ -25,6 +25,7 @@ from .filters import fill_gaps as _fill_gaps
 from .filters import lowpass as _lowpass
 from .fit_options import FitOptions
 from .fit_report import FitReport, OutOfRange, build_report
+from .leaves import leaf_frames, turn_leaves
 from .marker_sets import JointCentres, joint_centres
 from .model import positions
 from .pipeline import Animation
@@ -75,6 +76,7 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
                          screen=screen_axes(recording.x_screen, centres.vertical),
                          name=recording.path, static=static_centres, options=options)
     result = replace(result, animation=replace(result.animation, events=recording.events()))
+    result = _turn_leaves(result, recording, options)
     if options.angles or options.calibration:
         from .plugin_gait.fit_angles import fitted_angles
 
@@ -83,6 +85,16 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
                          warnings=(*result.report.warnings, *said))
         result = replace(result, report=report, angles=points)
     return result
+
+
+def _turn_leaves(result: FitResult, recording: Recording, options: FitOptions) -> FitResult:
+    """The ankles, wrists and head turned with Plug-in Gait's feet, hands and head, where the
+    recording's markers give them; the report says which leaves turned and from what."""
+    frames, why = leaf_frames(recording, options.measurements)
+    animation = result.animation
+    leaves = turn_leaves(animation.articulations, animation.offsets, frames, why)
+    return replace(result, animation=replace(animation, articulations=leaves.articulations),
+                   report=replace(result.report, leaves=leaves.fits))
 
 
 def _recording(source) -> Recording:

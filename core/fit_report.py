@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, fields, is_dataclass
+from dataclasses import dataclass, field, fields, is_dataclass
 
 import numpy as np
 
@@ -65,6 +65,8 @@ class FitReport:
     warnings: tuple[str, ...]
     # plugin_gait.fit_angles.PluginGaitReport: with the angles or a calibration; else None
     plugin_gait: object = None
+    # leaf label (LAJC, LWJC, HEAD ...) -> leaves.LeafFit: the frame it turns with, or why none
+    leaves: Mapping[str, object] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """Plain JSON values: nested reports as objects, NaN (nothing measured) as None."""

@@ -33,7 +33,8 @@ def startup():
 
 
 def import_take(**options):
-    assert bpy.ops.arms_animation.import_recording(filepath=str(PIG), **options) == {"FINISHED"}
+    options.setdefault("filepath", str(PIG))
+    assert bpy.ops.arms_animation.import_recording(**options) == {"FINISHED"}
     from arms_animation.addon.figure import find_figure
 
     take = bpy.context.view_layer.objects.active
@@ -137,11 +138,8 @@ def test_a_camera_that_follows_the_pelvis_looking_the_same_way(startup, tmp_path
     assert math.isclose(scene.camera.location.z, start[2], abs_tol=1e-6)
 
 
-def test_no_vertex_of_the_figure_sinks_below_the_labs_floor(startup):
-    """The feet level, reaching down to the floor from the subject's own lowest ankle: in no
-    frame of the walk is a vertex more than 5 mm below z = 0 (the ankle moves no joint)."""
-    scene = startup
-    take, figure = import_take()
+def _lowest_vertex(scene, take, figure) -> float:
+    """The figure's lowest vertex over the take, metres above the lab's floor."""
     floor = np.array(take.matrix_world)[2, 3]
     lowest = np.inf
     for frame in range(scene.frame_start, scene.frame_end + 1):
@@ -154,4 +152,31 @@ def test_no_vertex_of_the_figure_sinks_below_the_labs_floor(startup):
         lowest = min(lowest, float((co.reshape(-1, 3) @ world[:3, :3].T)[:, 2].min()
                                    + world[2, 3] - floor))
         evaluated.to_mesh_clear()
-    assert -0.005 < lowest < 0.02  # on the floor, not under it, not floating
+    return lowest
+
+
+def test_no_vertex_of_a_levelled_figure_sinks_below_the_labs_floor(startup, tmp_path):
+    """Feet no marker measures are levelled, reaching down to the floor from the subject's own
+    lowest ankle: in no frame of the walk is a vertex more than 5 mm below z = 0 (the ankle
+    moves no joint). The walk without its toe markers (renamed), so no foot is measured."""
+    import ezc3d
+
+    c3d = ezc3d.c3d(str(PIG))
+    labels = c3d["parameters"]["POINT"]["LABELS"]["value"]
+    renamed = [label + "_OFF" if label in ("LTOE", "RTOE") else label for label in labels]
+    c3d["parameters"]["POINT"]["LABELS"]["value"] = renamed
+    c3d.write(str(tmp_path / "no-toes.c3d"))
+    take, figure = import_take(filepath=str(tmp_path / "no-toes.c3d"))
+    from arms_animation.addon.recording import report_of
+
+    leaves = report_of(take)["leaves"]
+    assert leaves["LAJC"]["source"] is None and leaves["RAJC"]["source"] is None
+    assert -0.005 < _lowest_vertex(startup, take, figure) < 0.02  # on the floor, not floating
+
+
+def test_measured_feet_stay_near_the_labs_floor(startup):
+    """Feet turned with Plug-in Gait's feet reach the floor too: the box is rigid about the
+    ankle where the subject's foot bends at its toes at push-off, so its toe dips a few
+    centimetres there (30 mm on this walk), and never floats."""
+    take, figure = import_take()
+    assert -0.035 < _lowest_vertex(startup, take, figure) < 0.02
