@@ -5,7 +5,9 @@ the hips and ``neck``; ``neck`` with the head and shoulders) by a least-squares
 rigid fit of their templates (Horn's quaternion form of the Kabsch fit); each
 hip and shoulder by the swing that aims its segment from the fitted joint at
 the measured child and the twist that puts the grandchild in the hinge's
-plane; knees and elbows as pure X hinges, signed. The result is an ordinary
+plane; knees and elbows as pure X hinges, signed; the leaves (ankles, wrists,
+head) with Plug-in Gait's feet, hands and head where the markers give them
+(:mod:`.leaves`). The result is an ordinary
 ``Animation`` with the root translation and a validity mask.
 """
 

@@ -75,7 +75,8 @@ def leaf_frames(recording: Recording, explicit=None) -> tuple[dict[str, np.ndarr
         subject = subject_measurements(recording, explicit=explicit)
     except ArmsAnimationError as error:  # the angles' path says it; here no leaf turns
         return {}, {leaf: str(error) for leaf in SOURCES}
-    segments = pig_segments(markers, subject, PigOptions(up=recording.y_screen or "+Z"))
+    # the leaves need no progression frame: any stands in, so none is looked for
+    segments = pig_segments(markers, subject, PigOptions(), progression=np.eye(3))
     frames, why = {}, {}
     for leaf, ((side, name), _, alignment) in SOURCES.items():
         segment = segments.head if side is None else getattr(segments.side(side), name)

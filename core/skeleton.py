@@ -9,7 +9,8 @@ from __future__ import annotations
 
 # A joint's kind and the degrees of freedom the fit gives it: the root moves and turns
 # freely, a ball joint turns about any axis, a hinge about its parent's X only; a leaf
-# ends a chain and is not turned by the fit (its articulation stays the identity).
+# ends a chain: no joint centre says how it turns, so the closed form leaves it at the
+# identity and only a segment frame from markers turns it (``leaves``).
 DEGREES: dict[str, int] = {"root": 6, "ball": 3, "hinge": 1, "leaf": 0}
 
 # (node, parent, kind, C3D label, description); the row order is the C3D point order.
