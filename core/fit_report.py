@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, fields, is_dataclass
 import numpy as np
 
 from .fit_options import FitOptions
+from .leaves import LeafFit
 from .skeleton import INDEX, LABELS, PARENT_INDEX
 
 
@@ -65,8 +66,8 @@ class FitReport:
     warnings: tuple[str, ...]
     # plugin_gait.fit_angles.PluginGaitReport: with the angles or a calibration; else None
     plugin_gait: object = None
-    # leaf label (LAJC, LWJC, HEAD ...) -> leaves.LeafFit: the frame it turns with, or why none
-    leaves: Mapping[str, object] = field(default_factory=dict)
+    # leaf label (LAJC, LWJC, HEAD ...) -> the frame it turns with, or why none
+    leaves: Mapping[str, LeafFit] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """Plain JSON values: nested reports as objects, NaN (nothing measured) as None."""
