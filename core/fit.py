@@ -5,7 +5,9 @@ the hips and ``neck``; ``neck`` with the head and shoulders) by a least-squares
 rigid fit of their templates (Horn's quaternion form of the Kabsch fit); each
 hip and shoulder by the swing that aims its segment from the fitted joint at
 the measured child and the twist that puts the grandchild in the hinge's
-plane; knees and elbows as pure X hinges, signed. The result is an ordinary
+plane; knees and elbows as pure X hinges, signed; the leaves (ankles, wrists,
+head) with Plug-in Gait's feet, hands and head where the markers give them
+(:mod:`.leaves`). The result is an ordinary
 ``Animation`` with the root translation and a validity mask.
 """
 
@@ -26,6 +28,7 @@ from .filters import fill_gaps as _fill_gaps
 from .filters import lowpass as _lowpass
 from .fit_options import FitOptions
 from .fit_report import FitReport, OutOfRange, build_report
+from .leaves import leaf_frames, turn_leaves
 from .marker_sets import JointCentres, joint_centres
 from .model import positions
 from .pipeline import Animation
@@ -78,6 +81,7 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
     name, rate, first_frame, events = (recording.path, recording.rate, recording.first_frame,
                                        recording.events())
     screen = screen_axes(recording.x_screen, centres.vertical)
+    leaves = leaf_frames(recording, options.measurements)  # small: a rotation a leaf a frame
     # Plug-in Gait's angles read the markers again; otherwise a file read here is let go
     # before the fit (its points are twice the file's size).
     markers = (recording, static) if options.angles or options.calibration else None
@@ -85,6 +89,7 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
     result = fit_centres(centres, rate, first_frame=first_frame, screen=screen, name=name,
                          static=static_centres, options=options)
     result = replace(result, animation=replace(result.animation, events=events))
+    result = _turn_leaves(result, *leaves)
     if markers is not None:
         from .plugin_gait.fit_angles import fitted_angles
 
@@ -93,6 +98,16 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
                          warnings=(*result.report.warnings, *said))
         result = replace(result, report=report, angles=points)
     return result
+
+
+def _turn_leaves(result: FitResult, frames: dict[str, np.ndarray],
+                 why: dict[str, str]) -> FitResult:
+    """The ankles, wrists and head turned with Plug-in Gait's feet, hands and head, where the
+    recording's markers give them; the report says which leaves turned and from what."""
+    animation = result.animation
+    leaves = turn_leaves(animation.articulations, animation.offsets, frames, why)
+    return replace(result, animation=replace(animation, articulations=leaves.articulations),
+                   report=replace(result.report, leaves=leaves.fits))
 
 
 def _recording(source) -> Recording:
