@@ -125,9 +125,15 @@ def summary_json(s: C3DSummary) -> dict:
     }
 
 
+def _one_decimal(value: float) -> str:
+    """The value to 0.1; a value that rounds to zero reads 0.0, never -0.0."""
+    text = f"{value:.1f}"
+    return "0.0" if text == "-0.0" else text
+
+
 def _table(points: tuple[PointSummary, ...]) -> list[str]:
     head = ["label", "valid", "X min", "X max", "Y min", "Y max", "Z min", "Z max"]
-    rows = [[p.label, str(p.valid)] + ([f"{v:.1f}" for axis in range(3)
+    rows = [[p.label, str(p.valid)] + ([_one_decimal(v) for axis in range(3)
                                         for v in (p.min[axis], p.max[axis])]
                                        if p.min else ["no valid samples"]) for p in points]
     widths = [max([len(h)] + [len(r[i]) for r in rows if len(r) == len(head) or i < 2])

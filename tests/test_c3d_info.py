@@ -74,6 +74,17 @@ def test_our_own_file(tmp_path):
     assert "no valid samples" in next(line for line in lines if line.startswith("RKJC"))
 
 
+def test_a_range_that_rounds_to_zero_reads_0_0_not_minus_0_0(tmp_path):
+    pos = np.zeros((10, len(LABELS), 3))
+    pos[:, 1, 1] = -1e-6  # LHJC a micrometre behind the origin: -0.001 mm
+    pos[:, 2, 1] = -0.0
+    out = tmp_path / "zeros.c3d"
+    write_c3d(out, pos, 25)
+    rows = [line.split() for line in format_summary(read_summary(out)).splitlines()
+            if line.startswith(("LHJC", "LKJC"))]
+    assert len(rows) == 2 and all(cells[2:] == ["0.0"] * 6 for cells in rows)
+
+
 def test_a_pattern_that_matches_nothing_is_refused(tmp_path):
     out = tmp_path / "ours.c3d"
     write_c3d(out, np.zeros((5, len(LABELS), 3)), 25)
