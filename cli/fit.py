@@ -98,6 +98,10 @@ def run(args: argparse.Namespace) -> int | None:
         raise ArmsAnimationError(f"{len(args.recording)} recordings given: fit one at a time, "
                                  "or give --output-dir for a batch")
     if not args.output:
+        many = args.recording[0]
+        if os.path.isdir(many) or any(c in many for c in "*?["):
+            raise ArmsAnimationError(f"{many}: a directory or a pattern is a batch: give "
+                                     "--output-dir DIR (or --output FILE.c3d for one recording)")
         raise ArmsAnimationError("no output file given", option="output")
     if args.jobs != 1 or args.scheduler:
         raise ArmsAnimationError("processes and a Dask scheduler apply only to a batch",

@@ -80,6 +80,18 @@ def test_a_missing_output_is_refused(trial, capsys):
     assert "output" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("pattern", [False, True])
+def test_a_directory_without_output_dir_is_pointed_to_a_batch(tmp_path, capsys, pattern):
+    folder = tmp_path / "sessions"
+    folder.mkdir()
+    (folder / "walk.c3d").write_bytes((SAMPLES / "PiG_Motion-FlatFoot-Full.c3d").read_bytes())
+    given = str(folder / "*.c3d") if pattern else str(folder)
+    assert main(["fit", given]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {given}: ") and "--output-dir" in err and "\n" not in err
+    assert sorted(p.name for p in folder.iterdir()) == ["walk.c3d"]
+
+
 def test_fit_help_names_every_marker_set_and_a_vertical_only_mapping_fits(tmp_path, trial,
                                                                          capsys):
     from arms_animation.cli import parser
