@@ -41,4 +41,4 @@ def write(motion: str, output: Path, stature: float | None = None, fps: float | 
         print(f"warning: {warning}", file=sys.stderr)
     write_animation(output, animation, angles=angles)
     print(f"{output}: {animation.name}, {animation.frames} frames at {animation.fps:g} fps, "
-          f"stature {animation.stature:g} m" + (", with joint angles" if angles else ""))
+          f"stature {round(animation.stature, 3):g} m" + (", with joint angles" if angles else ""))

@@ -1,6 +1,7 @@
 """``fit`` with ``--motion-out``, ``--plot`` and batches, end to end on the Plug-in Gait trial."""
 
 import csv
+import re
 import shutil
 import sys
 from pathlib import Path
@@ -23,7 +24,10 @@ def points(path):
 def test_a_saved_fit_reloads_through_generate_to_its_positions(trial, tmp_path, capsys):
     fitted, motion, again = tmp_path / "fit.c3d", tmp_path / "fit.toml", tmp_path / "again.c3d"
     assert main(["fit", str(trial), "--output", str(fitted), "--motion-out", str(motion)]) == 0
+    capsys.readouterr()
     assert main(["generate", str(motion), "--output", str(again)]) == 0
+    said = capsys.readouterr().out  # the subject's stature to the millimetre, not 1.54584 m
+    assert re.search(r"stature \d\.\d{1,3} m", said), said
     measured, generated = points(fitted), points(again)
     assert measured.shape == generated.shape
     kept = np.isfinite(measured)
