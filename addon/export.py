@@ -29,7 +29,7 @@ from . import compat
 from .armature import rest_heads, rest_rotations, stature_of
 from .keying import scene_fps
 
-_CHANNEL = re.compile(r'pose\.bones\["([^"]+)"\]\.(rotation_quaternion|location)')
+CHANNEL = re.compile(r'pose\.bones\["([^"]+)"\]\.(rotation_quaternion|location)')
 _LINEAR = bpy.types.Keyframe.bl_rna.properties["interpolation"].enum_items["LINEAR"].value
 
 
@@ -76,6 +76,16 @@ def positions_by_frame_set(scene: bpy.types.Scene, obj: bpy.types.Object,
 def positions_from_fcurves(obj: bpy.types.Object, curves: dict[tuple[str, str, int], object],
                            frames: np.ndarray) -> np.ndarray:
     """The fast path: the F-curves sampled with numpy, the tree evaluated by the core."""
+    articulations, root = motion_from_fcurves(obj, curves, frames)
+    local = positions(articulations, rest_offsets(rest_heads(obj)), root)
+    world = np.array(obj.matrix_world)
+    return local @ world[:3, :3].T + world[:3, 3]
+
+
+def motion_from_fcurves(obj: bpy.types.Object, curves: dict[tuple[str, str, int], object],
+                        frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The model's articulations (F, 15, 4) and root (F, 3, armature space) from its
+    F-curves (``(bone, channel, index)`` -> curve), as Blender plays them."""
     rotation = np.empty((len(frames), len(NODES), 4))
     for i, name in enumerate(NODES):
         pbone = obj.pose.bones[name]
@@ -89,17 +99,14 @@ def positions_from_fcurves(obj: bpy.types.Object, curves: dict[tuple[str, str, i
     articulations[..., 0] = rotation[..., 0]
     articulations[..., 1:] = quat.rotate(rest_rotations(obj), rotation[..., 1:])
     articulations /= np.linalg.norm(articulations, axis=-1, keepdims=True)
-    heads = rest_heads(obj)
-    offsets = rest_offsets(heads)
     location = np.empty((len(frames), 3))
     root = obj.pose.bones[NODES[0]]
     for channel in range(3):
         curve = curves.get((NODES[0], "location", channel))
         location[:, channel] = root.location[channel] if curve is None else sample(curve, frames)
-    matrix = np.array(obj.data.bones[NODES[0]].matrix_local)[:3, :3]
-    local = positions(articulations, offsets, heads[0] + location @ matrix.T)
-    world = np.array(obj.matrix_world)
-    return local @ world[:3, :3].T + world[:3, 3]
+    bone = obj.data.bones[NODES[0]]
+    return articulations, np.array(bone.head_local) + location @ np.array(
+        bone.matrix_local)[:3, :3].T
 
 
 def rest_offsets(heads: np.ndarray) -> np.ndarray:
@@ -161,7 +168,7 @@ def _own_curves(obj: bpy.types.Object) -> dict | None:
             return None
     curves = {}
     for curve in compat.fcurves(obj):
-        match = _CHANNEL.fullmatch(curve.data_path)
+        match = CHANNEL.fullmatch(curve.data_path)
         if match is None or curve.mute or (match[2] == "location" and match[1] != NODES[0]):
             return None
         if match[1] not in NODES:

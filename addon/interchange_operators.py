@@ -2,30 +2,11 @@
 
 import bpy
 from bpy.props import StringProperty
-from bpy_extras.io_utils import ExportHelper
 
-from .operators import _Guarded
-
-
-class _Export(_Guarded, ExportHelper):
-    def invoke(self, context, event):
-        if self.missing_model(context):
-            return {"CANCELLED"}
-        return ExportHelper.invoke(self, context, event)
-
-    def run(self, context):
-        from . import interchange
-        from .armature import find_model
-
-        if self.missing_model(context):
-            return {"CANCELLED"}
-        write = getattr(interchange, f"export_{self.filename_ext[1:]}")
-        frames = write(context.scene, find_model(context.scene), self.filepath)
-        self.report({"INFO"}, f"{self.filepath}: {frames} frames written")
-        return {"FINISHED"}
+from .operators import Exporter
 
 
-class ARMS_ANIMATION_OT_export_bvh(_Export, bpy.types.Operator):
+class ARMS_ANIMATION_OT_export_bvh(Exporter, bpy.types.Operator):
     """Write the model's animation to BVH with Blender's exporter, set to round-trip (read it
     back with Forward Y, Up Z and the scene's first frame as Start Frame)"""
 
@@ -35,8 +16,13 @@ class ARMS_ANIMATION_OT_export_bvh(_Export, bpy.types.Operator):
     filename_ext = ".bvh"
     filter_glob: StringProperty(default="*.bvh", options={"HIDDEN"})
 
+    def write(self, scene, model, path) -> int:
+        from .interchange import export_bvh
 
-class ARMS_ANIMATION_OT_export_fbx(_Export, bpy.types.Operator):
+        return export_bvh(scene, model, path)
+
+
+class ARMS_ANIMATION_OT_export_fbx(Exporter, bpy.types.Operator):
     """Write the model and its figure to FBX with Blender's exporter, set to round-trip (read
     it back with Animation Offset 0)"""
 
@@ -45,6 +31,11 @@ class ARMS_ANIMATION_OT_export_fbx(_Export, bpy.types.Operator):
 
     filename_ext = ".fbx"
     filter_glob: StringProperty(default="*.fbx", options={"HIDDEN"})
+
+    def write(self, scene, model, path) -> int:
+        from .interchange import export_fbx
+
+        return export_fbx(scene, model, path)
 
 
 def menu_export(self, context) -> None:

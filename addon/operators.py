@@ -134,14 +134,9 @@ def _chosen_file(operator, path: str, what: str) -> str | None:
     return bpy.path.abspath(path)
 
 
-class ARMS_ANIMATION_OT_export_c3d(_Guarded, bpy.types.Operator, ExportHelper):
-    """Write the model's animation, as Blender plays it, to a C3D file"""
-
-    bl_idname = "arms_animation.export_c3d"
-    bl_label = "Export C3D"
-
-    filename_ext = ".c3d"
-    filter_glob: StringProperty(default="*.c3d", options={"HIDDEN"})
+class Exporter(_Guarded, ExportHelper):
+    """An export of the active (else the created) model to a file; ``write(scene, model,
+    path)`` says how and returns the frames written. Every export operator is one of these."""
 
     def invoke(self, context, event):
         if self.missing_model(context):
@@ -150,13 +145,27 @@ class ARMS_ANIMATION_OT_export_c3d(_Guarded, bpy.types.Operator, ExportHelper):
 
     def run(self, context):
         from .armature import find_model
-        from .export import export_c3d
 
         if self.missing_model(context):
             return {"CANCELLED"}
-        frames = export_c3d(context.scene, find_model(context.scene), self.filepath)
+        frames = self.write(context.scene, find_model(context.scene), self.filepath)
         self.report({"INFO"}, f"{self.filepath}: {frames} frames written")
         return {"FINISHED"}
+
+
+class ARMS_ANIMATION_OT_export_c3d(Exporter, bpy.types.Operator):
+    """Write the model's animation, as Blender plays it, to a C3D file"""
+
+    bl_idname = "arms_animation.export_c3d"
+    bl_label = "Export C3D"
+
+    filename_ext = ".c3d"
+    filter_glob: StringProperty(default="*.c3d", options={"HIDDEN"})
+
+    def write(self, scene, model, path) -> int:
+        from .export import export_c3d
+
+        return export_c3d(scene, model, path)
 
 
 class ARMS_ANIMATION_OT_render(_Guarded, bpy.types.Operator):

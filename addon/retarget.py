@@ -21,7 +21,6 @@ written, so a refusal changes nothing.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 import bpy
@@ -31,14 +30,13 @@ from ..core import quaternion as quat
 from ..core.bone_maps import BUILT_IN, BoneMap, best_map, bone_map, closest_map, resolve
 from ..core.errors import ArmsAnimationError
 from ..core.model import evaluate
-from ..core.skeleton import INDEX, MAIN_CHILD, NODES, PARENT_INDEX
+from ..core.skeleton import INDEX, MAIN_CHILD, PARENT_INDEX
 from . import compat
-from .armature import RECORDING_KEY, is_model, rest_heads, rest_rotations
-from .export import sample
+from .armature import RECORDING_KEY, is_model, rest_heads
+from .export import CHANNEL, motion_from_fcurves
 from .keying import write_keys
 
 RETARGET_KEY = "arms_animation_retarget"  # custom property on the baked action: its source
-_CHANNEL = re.compile(r'pose\.bones\["([^"]+)"\]\.(rotation_quaternion|location)')
 _Z = np.array([0.0, 0.0, 1.0])
 # The joints whose parent segment a leaf bone (foot, hand, head) keeps its rest angle to.
 _LEAF_PARENT = {"left_ankle": "left_knee", "right_ankle": "right_knee", "left_wrist": "left_elbow",
@@ -142,28 +140,10 @@ def take_motion(obj: bpy.types.Object, frames: np.ndarray) -> tuple[np.ndarray, 
     F-curves, as Blender plays them (keys edited in Blender count)."""
     curves = {}
     for curve in compat.fcurves(obj):
-        match = _CHANNEL.fullmatch(curve.data_path)
+        match = CHANNEL.fullmatch(curve.data_path)
         if match is not None and match[1] in INDEX and not curve.mute:
             curves[(match[1], match[2], curve.array_index)] = curve
-    rotation = np.empty((len(frames), len(NODES), 4))
-    for i, name in enumerate(NODES):
-        pbone = obj.pose.bones[name]
-        for channel in range(4):
-            curve = curves.get((name, "rotation_quaternion", channel))
-            rotation[:, i, channel] = (pbone.rotation_quaternion[channel] if curve is None
-                                       else sample(curve, frames))
-    articulations = np.empty_like(rotation)  # keying's q_bone = M^-1 q M undone
-    articulations[..., 0] = rotation[..., 0]
-    articulations[..., 1:] = quat.rotate(rest_rotations(obj), rotation[..., 1:])
-    articulations /= np.linalg.norm(articulations, axis=-1, keepdims=True)
-    location = np.empty((len(frames), 3))
-    root = obj.pose.bones[NODES[0]]
-    for channel in range(3):
-        curve = curves.get((NODES[0], "location", channel))
-        location[:, channel] = root.location[channel] if curve is None else sample(curve, frames)
-    bone = obj.data.bones[NODES[0]]
-    return articulations, np.array(bone.head_local) + location @ np.array(
-        bone.matrix_local)[:3, :3].T
+    return motion_from_fcurves(obj, curves, frames)
 
 
 def _offsets(obj) -> np.ndarray:
