@@ -35,3 +35,30 @@ def model(scene):
     from arms_animation.addon.armature import find_model
 
     return find_model(scene)
+
+
+_EXIT_STATUS = 0
+
+
+def pytest_sessionfinish(session, exitstatus):
+    global _EXIT_STATUS
+    _EXIT_STATUS = int(exitstatus)
+
+
+def pytest_unconfigure(config):
+    """The bpy 4.2 module crashes while Python shuts down once Rigify has been enabled (a
+    Blender bug: ``addon_utils.enable("rigify")`` then ``exit()`` segfaults there, not in 5.0),
+    which would turn a passing run into a failing one. There, and only there, the process
+    ends without Python's shutdown, with pytest's own exit status, after everything is said."""
+    import sys
+
+    if not HAVE_BPY or "rigify" not in sys.modules:
+        return
+    import bpy
+
+    if bpy.app.version < (4, 3, 0):
+        import os
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(_EXIT_STATUS)
