@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..skeleton import NODES
+from ..skeleton import KINDS, LABELS, NODES
 
 HINGES = ("left_knee", "right_knee", "left_elbow", "right_elbow")
 _ANGLE = {"Y": 0, "Z": 1, "X": 2}  # where each axis sits in the (a, b, c) of the sequence
@@ -44,3 +44,13 @@ AXIS_POINT = 0.1  # metres along X (the hinge axis at knees and elbows)
 def axis_label(label: str) -> str:
     """The axis point's name: ``LKJC`` -> ``LKJC_X``."""
     return f"{label}_X"
+
+
+def axis_markers() -> tuple[tuple[str, int, tuple[float, float, float]], ...]:
+    """Every axis point as ``(name, node index, place in the node's frame)``: one along X
+    on each body, and on a leaf (ankle, wrist, head: no child to fix its turn about X) one
+    along Y too, ``LAJC_Y``."""
+    along_x = [(axis_label(label), i, (AXIS_POINT, 0.0, 0.0)) for i, label in enumerate(LABELS)]
+    along_y = [(f"{label}_Y", i, (0.0, AXIS_POINT, 0.0)) for i, label in enumerate(LABELS)
+               if KINDS[i] == "leaf"]
+    return tuple(along_x + along_y)

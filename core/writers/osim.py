@@ -6,7 +6,7 @@ translations along the ground's axes); knees and elbows are pin joints about
 their X axis (the pin's Z turned onto X); every other joint a CustomJoint of
 three rotations in the files' one sequence (Y, then Z, then X, each about the
 axis the previous ones turned). A marker named as our label sits at each joint
-centre, and one ``AXIS_POINT`` along the body's X axis (``LKJC_X`` ...), so
+centre, and the axis points of ``coordinates.axis_markers`` (``LKJC_X`` ...), so
 inverse kinematics on our ``.trc`` refits the whole motion. Masses and
 inertias are placeholders (1 kg, 0.01 kg m^2): the model is for kinematics.
 """
@@ -21,7 +21,7 @@ from ..limits import joint_range
 from ..pipeline import Animation
 from ..skeleton import INDEX, LABELS, NODES, PARENTS
 from .axes import MODEL_TO_FILE, file_motion
-from .coordinates import AXIS_POINT, HINGES, Coordinate, axis_label, coordinates
+from .coordinates import HINGES, Coordinate, axis_markers, coordinates
 from .stream import write_blocks
 
 _PIN_TURN = f"0 {math.pi / 2!r} 0"  # a frame whose Z is the body's X
@@ -45,11 +45,13 @@ def model_xml(animation: Animation) -> str:
     first = first_pose(animation)
     joints = "".join(_joint(node, parent, offsets[INDEX[node]], by_node[node], first)
                      for node, parent in zip(NODES, PARENTS, strict=True))
+    points = [(node, label, (0.0, 0.0, 0.0)) for node, label in zip(NODES, LABELS, strict=True)]
+    points += [(NODES[i], name, tuple(float(v) for v in MODEL_TO_FILE @ place))
+               for name, i, place in axis_markers()]  # in the files' Y-up frame, as the bodies
     markers = "".join(
         f"<Marker name={quoteattr(name)}><socket_parent_frame>/bodyset/{node}"
-        f"</socket_parent_frame><location>{where}</location></Marker>\n"
-        for node, label in zip(NODES, LABELS, strict=True)
-        for name, where in ((label, "0 0 0"), (axis_label(label), f"{AXIS_POINT!r} 0 0")))
+        f"</socket_parent_frame><location>{' '.join(map(repr, place))}</location></Marker>\n"
+        for node, name, place in points)
     name = escape(os.path.basename(str(animation.name)) or "arms_animation")
     return ('<?xml version="1.0" encoding="UTF-8" ?>\n<OpenSimDocument Version="40000">\n'
             f"<Model name={quoteattr(name)}>\n"

@@ -24,7 +24,7 @@ from ..pipeline import Animation
 from ..skeleton import LABELS
 from . import text
 from .axes import file_motion
-from .coordinates import AXIS_POINT, axis_label
+from .coordinates import axis_markers
 from .names import safe_names
 from .stream import write_blocks
 
@@ -33,11 +33,12 @@ DECIMALS = 4  # 0.1 micrometre in mm: far below any marker's noise
 
 def write_trc(path: str | os.PathLike, animation: Animation,
               markers: Mapping[str, np.ndarray] | None = None) -> tuple[str, ...]:
-    """Write the 15 joint centres, their axis points ``LABEL_X`` (``coordinates``), and
+    """Write the 15 joint centres, their axis points (``LABEL_X``, and ``LABEL_Y`` on the
+    leaves: ``coordinates.axis_markers``), and
     ``markers`` (label -> (frames, 3) m in the lab) if given."""
     motion = file_motion(animation)
     warnings = list(motion.warnings)
-    labels = list(LABELS) + [axis_label(label) for label in LABELS]
+    labels = list(LABELS) + [name for name, _, _ in axis_markers()]
     extra = None
     if markers:
         names, warning = safe_names(list(markers), taken=labels)
@@ -50,15 +51,17 @@ def write_trc(path: str | os.PathLike, animation: Animation,
 
 
 def axis_points(animation: Animation, start: int = 0, stop: int | None = None) -> np.ndarray:
-    """``(n, 15, 3)`` metres in the lab for frames ``start:stop``: each joint centre moved
-    ``AXIS_POINT`` along its body's X axis; NaN where the fit left the joint out."""
+    """``(n, markers, 3)`` metres in the lab for frames ``start:stop``: each axis point of
+    ``axis_markers`` on its body; NaN where the fit left the joint out."""
     span = slice(start, stop)
     art = np.array(animation.articulations[span], dtype=float)
     art[~np.isfinite(art).all(axis=2)] = (1.0, 0.0, 0.0, 0.0)
     _, turns = evaluate(art, animation.offsets)
-    points = animation.positions[span] + quat.rotate(turns, np.array([AXIS_POINT, 0.0, 0.0]))
+    nodes = [node for _, node, _ in axis_markers()]
+    places = np.array([place for _, _, place in axis_markers()])
+    points = animation.positions[span][:, nodes] + quat.rotate(turns[:, nodes], places)
     if animation.valid is not None:
-        points[~animation.valid[span]] = np.nan
+        points[~animation.valid[span][:, nodes]] = np.nan
     return points
 
 

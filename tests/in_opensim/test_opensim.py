@@ -19,7 +19,9 @@ from arms_animation.core.c3d import read_c3d  # noqa: E402
 from arms_animation.core.fit import fit  # noqa: E402
 from arms_animation.core.skeleton import LABELS  # noqa: E402
 from arms_animation.core.writers.axes import lab_to_file  # noqa: E402
-from arms_animation.core.writers.coordinates import axis_label, coordinates  # noqa: E402
+from arms_animation.core.writers.coordinates import axis_markers, coordinates  # noqa: E402
+
+AXES = [name for name, _, _ in axis_markers()]
 from arms_animation.core.writers.mot import write_mot  # noqa: E402
 from arms_animation.core.writers.osim import write_osim  # noqa: E402
 from arms_animation.core.writers.trc import axis_points, write_trc  # noqa: E402
@@ -45,7 +47,7 @@ def _columns(table, names):
 def test_the_adapters_read_our_trc_and_mot(exported):
     animation, paths, centres = exported
     trc = osim.TimeSeriesTableVec3(str(paths["trc"]))
-    assert list(trc.getColumnLabels()) == [*LABELS, *(axis_label(label) for label in LABELS)]
+    assert list(trc.getColumnLabels()) == [*LABELS, *AXES]
     assert trc.getNumRows() == animation.frames
     assert trc.getTableMetaDataAsString("Units") == "mm"
     times = np.array(trc.getIndependentColumn())
@@ -63,7 +65,7 @@ def test_replaying_the_mot_puts_the_markers_on_our_joint_centres(exported):
     animation, paths, centres = exported
     model = osim.Model(str(paths["osim"]))
     state = model.initSystem()
-    assert model.getNumMarkers() == 2 * len(LABELS) and model.getNumBodies() == len(LABELS)
+    assert model.getNumMarkers() == len(LABELS) + len(AXES) and model.getNumBodies() == len(LABELS)
     mot = osim.TimeSeriesTable(str(paths["mot"]))
     names = list(mot.getColumnLabels())
     values = _columns(mot, names)
@@ -71,7 +73,7 @@ def test_replaying_the_mot_puts_the_markers_on_our_joint_centres(exported):
     rotation = [coordinate_set.get(n).getMotionType() == 1 for n in names]  # 1: rotational
     values[:, rotation] = np.radians(values[:, rotation])
     markers = model.getMarkerSet()
-    labels = [*LABELS, *(axis_label(label) for label in LABELS)]
+    labels = [*LABELS, *AXES]
     placed = np.empty((animation.frames, len(labels), 3))
     for frame in range(animation.frames):
         for k, name in enumerate(names):
@@ -89,7 +91,7 @@ def test_inverse_kinematics_on_our_trc_refits_our_mot(exported, tmp_path):
     animation, paths, centres = exported
     model = osim.Model(str(paths["osim"]))
     tasks = osim.IKTaskSet()
-    for label in [*LABELS, *(axis_label(label) for label in LABELS)]:
+    for label in [*LABELS, *AXES]:
         task = osim.IKMarkerTask()
         task.setName(label)
         task.setWeight(1.0)
