@@ -27,6 +27,23 @@ def scene():
 
 
 @pytest.fixture
+def startup():
+    """Blender's factory startup scene (its cube, light and camera) with the add-on registered."""
+    if not HAVE_BPY:
+        pytest.skip("bpy is not installed")
+    import bpy
+
+    import arms_animation
+
+    bpy.ops.wm.read_factory_settings()
+    arms_animation.register()
+    try:
+        yield bpy.context.scene
+    finally:
+        arms_animation.unregister()
+
+
+@pytest.fixture
 def model(scene):
     """The scene with a 1.75 m model built through the operator."""
     import bpy

@@ -18,19 +18,6 @@ from arms_animation.core.skeleton import NODES  # noqa: E402
 WIDTH, HEIGHT = 320, 240
 
 
-@pytest.fixture
-def startup():
-    """Blender's factory startup scene with the add-on registered."""
-    import arms_animation
-
-    bpy.ops.wm.read_factory_settings()
-    arms_animation.register()
-    try:
-        yield bpy.context.scene
-    finally:
-        arms_animation.unregister()
-
-
 def users_things(scene):
     return sorted((o.name, o.type, tuple(round(v, 6) for v in o.matrix_world.translation),
                    o.hide_render) for o in scene.objects if not o.name.startswith("Arms"))

@@ -18,17 +18,10 @@ PIG = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
 
 
 @pytest.fixture
-def take():
+def take(startup):
     """The PiG walk imported into Blender's startup scene (so moved clear of the cube)."""
-    import arms_animation
-
-    bpy.ops.wm.read_factory_settings()
-    arms_animation.register()
-    try:
-        assert bpy.ops.arms_animation.import_recording(filepath=str(PIG)) == {"FINISHED"}
-        yield bpy.context.view_layer.objects.active
-    finally:
-        arms_animation.unregister()
+    assert bpy.ops.arms_animation.import_recording(filepath=str(PIG)) == {"FINISHED"}
+    return bpy.context.view_layer.objects.active
 
 
 def heads(scene, obj, frames) -> np.ndarray:

@@ -20,18 +20,6 @@ from arms_animation.core.skeleton import INDEX  # noqa: E402
 PIG = SAMPLES / "PiG_Motion-FlatFoot-Full.c3d"
 
 
-@pytest.fixture
-def startup():
-    import arms_animation
-
-    bpy.ops.wm.read_factory_settings()
-    arms_animation.register()
-    try:
-        yield bpy.context.scene
-    finally:
-        arms_animation.unregister()
-
-
 def import_take(**options):
     options.setdefault("filepath", str(PIG))
     assert bpy.ops.arms_animation.import_recording(**options) == {"FINISHED"}
