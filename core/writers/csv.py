@@ -19,7 +19,7 @@ from ..errors import ArmsAnimationError
 from ..pipeline import Animation
 from ..skeleton import LABELS
 from . import text
-from .names import safe_names
+from .names import extra_markers
 from .stream import write_blocks
 
 POSITION_DECIMALS = 4  # mm
@@ -33,13 +33,9 @@ def write_csv(path: str | os.PathLike, animation: Animation,
         raise ArmsAnimationError(f"{animation.name}: the motion has no frames to write")
     warnings = list(animation.warnings)
     labels = list(LABELS)
-    extra = None
-    if markers:
-        names, warning = safe_names(list(markers), taken=LABELS)
-        if warning:
-            warnings.append(warning)
-        labels += names
-        extra = np.stack([np.asarray(v, float) for v in markers.values()], 1)
+    names, extra, warning = extra_markers(markers, taken=LABELS)
+    warnings += [warning] if warning else []
+    labels += names
     angle_names = list(clinical_angles(animation.articulations[:1], up=animation.screen[1]))
     header = ["frame", "time"] + [f"{label}_{a}" for label in labels for a in "xyz"] \
         + [f"{name}_{a}" for name in angle_names for a in "xyz"]

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import re
 import unicodedata
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+
+import numpy as np
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9_.\-]")
 
@@ -36,3 +38,13 @@ def safe_names(labels: Sequence[str], taken: Sequence[str] = ()) -> tuple[list[s
         warning = (f"{len(changed)} label(s) renamed for the file's header: "
                    + ", ".join(changed[:5]) + (" ..." if len(changed) > 5 else ""))
     return out, warning
+
+
+def extra_markers(markers: Mapping[str, np.ndarray] | None, taken: Sequence[str]
+                  ) -> tuple[list[str], np.ndarray | None, str | None]:
+    """A recording's markers to write after ours: their safe names, ``(frames, n, 3)``
+    positions (None without markers) and the renaming warning (None if none was renamed)."""
+    if not markers:
+        return [], None, None
+    names, warning = safe_names(list(markers), taken=taken)
+    return names, np.stack([np.asarray(v, float) for v in markers.values()], 1), warning

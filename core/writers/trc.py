@@ -25,7 +25,7 @@ from ..skeleton import LABELS
 from . import text
 from .axes import file_motion
 from .coordinates import axis_markers
-from .names import safe_names
+from .names import extra_markers
 from .stream import write_blocks
 
 DECIMALS = 4  # 0.1 micrometre in mm: far below any marker's noise
@@ -39,13 +39,9 @@ def write_trc(path: str | os.PathLike, animation: Animation,
     motion = file_motion(animation)
     warnings = list(motion.warnings)
     labels = list(LABELS) + [name for name, _, _ in axis_markers()]
-    extra = None
-    if markers:
-        names, warning = safe_names(list(markers), taken=labels)
-        if warning:
-            warnings.append(warning)
-        labels += names
-        extra = np.stack([np.asarray(v, float) for v in markers.values()], 1)
+    names, extra, warning = extra_markers(markers, taken=labels)
+    warnings += [warning] if warning else []
+    labels += names
     write_blocks(path, _chunks(Path(path).name, animation, motion, labels, extra))
     return tuple(warnings)
 
