@@ -64,6 +64,21 @@ def test_fast_text_is_what_printf_writes(numbers, decimals):
     assert got == ",".join(want) + "\n"
 
 
+def test_fast_text_of_a_long_block_with_columns_of_their_own_decimals():
+    """A block larger than one pass of the formatter, gaps and every width included."""
+    rng = np.random.default_rng(7)
+    values = rng.uniform(-1.0, 1.0, (2000, 40)) * rng.choice([1.0, 1e3, 9e6], (1, 40))
+    values[::13, 5] = np.nan
+    values[::7, 9] = -1234.5
+    values[::5, 11] = 9_999_999.0
+    decimals = rng.integers(0, 7, 40)
+    got = rows(values, decimals, b",").decode().splitlines()
+    for line, row in zip(got, values, strict=True):
+        want = ["" if np.isnan(x) else f"{x:.{d}f}" for x, d in zip(row, decimals, strict=True)]
+        want = [t[1:] if t.startswith("-") and float(t) == 0 else t for t in want]
+        assert line == ",".join(want)
+
+
 # --- BVH -------------------------------------------------------------------------------
 
 

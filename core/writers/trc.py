@@ -76,9 +76,12 @@ def _chunks(name: str, animation: Animation, motion, labels: list[str], extra):
     yield ("\n".join(header) + "\n").encode("utf-8")
     decimals = [0, 6] + [DECIMALS] * (3 * count)
     lab = motion.lab
-    for block in motion.blocks():
-        start, stop = block.start, block.start + len(block.root)
-        parts = [block.positions, axis_points(animation, start, stop) @ lab.T]
+    for start in range(0, frames, text.BLOCK):  # positions only: no Euler angles to make
+        stop = min(start + text.BLOCK, frames)
+        centres = np.array(animation.positions[start:stop], dtype=float)
+        if animation.valid is not None:
+            centres[~animation.valid[start:stop]] = np.nan
+        parts = [centres @ lab.T, axis_points(animation, start, stop) @ lab.T]
         if extra is not None:
             parts.append(extra[start:stop] @ lab.T)
         points = np.concatenate(parts, axis=1).reshape(stop - start, -1) * 1000.0
