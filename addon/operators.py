@@ -11,6 +11,7 @@ from bpy.props import (
 )
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
+from ..core.counts import counted
 from ..core.marker_sets import MARKER_SETS
 from .options import enum_id
 from .properties import (
@@ -121,7 +122,7 @@ class ARMS_ANIMATION_OT_animate(_Guarded, bpy.types.Operator):
         animation = animate(context.scene, source, self.clamp)
         for warning in animation.warnings:
             self.report({"WARNING"}, warning)
-        self.report({"INFO"}, f"{animation.name}: {animation.frames} frames at "
+        self.report({"INFO"}, f"{animation.name}: {counted(animation.frames, 'frame')} at "
                               f"{animation.fps:g} fps")
         return {"FINISHED"}
 
@@ -149,7 +150,7 @@ class Exporter(_Guarded, ExportHelper):
         if self.missing_model(context):
             return {"CANCELLED"}
         frames = self.write(context.scene, find_model(context.scene), self.filepath)
-        self.report({"INFO"}, f"{self.filepath}: {frames} frames written")
+        self.report({"INFO"}, f"{self.filepath}: {counted(frames, 'frame')} written")
         return {"FINISHED"}
 
 
@@ -298,7 +299,7 @@ class ARMS_ANIMATION_OT_import_recording(_Guarded, bpy.types.Operator, ImportHel
                                      "not +Y: nothing turned")
         rmse = result.report.rmse_mm
         error = "" if rmse is None else f", RMSE {rmse:.1f} mm"
-        self.report({"INFO"}, f"{path}: {result.animation.frames} frames at "
+        self.report({"INFO"}, f"{path}: {counted(result.animation.frames, 'frame')} at "
                               f"{result.animation.fps:g} fps{error}")
         return {"FINISHED"}
 

@@ -12,6 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..core.counts import counted
 from ..core.errors import ArmsAnimationError
 from . import fit as fit_command
 
@@ -68,7 +69,7 @@ def run(args: argparse.Namespace) -> None:
     warnings = write(output, kind, animation, markers)
     for warning in warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    print(f"{output}: {animation.frames} frames at {animation.fps:g} fps as {kind}")
+    print(f"{output}: {counted(animation.frames, 'frame')} at {animation.fps:g} fps as {kind}")
 
 
 def write(output: Path, kind: str, animation, markers=None) -> tuple[str, ...]:

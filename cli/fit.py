@@ -14,6 +14,7 @@ import os
 import sys
 from pathlib import Path
 
+from ..core.counts import counted
 from ..core.coverage import HALF
 from ..core.errors import ArmsAnimationError
 from ..core.fit_options import FitOptions
@@ -82,7 +83,7 @@ def add_options(p) -> None:
 
 
 def run(args: argparse.Namespace) -> int | None:
-    if args.markers == "list":
+    if args.markers.lower() == "list":
         print(listing())
         return None
     if not args.recording:
@@ -178,10 +179,10 @@ def table(report: FitReport, output: Path | str) -> str:
                      f"{'-' if spread is None else format(spread, '.1f'):>10}")
     clamped = ", clamped" if options.clamp else ""
     for node, found in report.out_of_range.items():
-        lines.append(f"out of range: {node} in {found.frames} frames{clamped} (first "
+        lines.append(f"out of range: {node} in {counted(found.frames, 'frame')}{clamped} (first "
                      f"{found.first_frame}: {found.first})")
     if report.left_out:
-        lines.append("left out: " + ", ".join(f"{label} {n} frames"
+        lines.append("left out: " + ", ".join(f"{label} {counted(n, 'frame')}"
                                               for label, n in report.left_out.items()))
     return "\n".join(lines)
 

@@ -6,6 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..core.counts import counted
+
 
 def add(commands) -> None:
     p = commands.add_parser("generate", help="write a motion to a C3D file")
@@ -40,5 +42,6 @@ def write(motion: str, output: Path, stature: float | None = None, fps: float | 
     for warning in animation.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     write_animation(output, animation, angles=angles)
-    print(f"{output}: {animation.name}, {animation.frames} frames at {animation.fps:g} fps, "
+    print(f"{output}: {animation.name}, {counted(animation.frames, 'frame')} at "
+          f"{animation.fps:g} fps, "
           f"stature {round(animation.stature, 3):g} m" + (", with joint angles" if angles else ""))

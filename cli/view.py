@@ -12,6 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..core.counts import counted
 from .fit import add_options as add_fit_options
 from .fit import options_from
 
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int | None:
         print(f"error: {output} written, but no web browser was found to open it: open "
               f"{output.as_uri()} in one", file=sys.stderr)
         return 2
-    print(f"{output}: {scene.frames} frames at {scene.rate:g} Hz, "
+    print(f"{output}: {counted(scene.frames, 'frame')} at {scene.rate:g} Hz, "
           + ", ".join(f"{len(g.labels)} {g.name}" for g in scene.groups)
           + (f", {len(scene.plates)} force plate(s)" if scene.plates else "")
           + (f", {len(scene.curves)} angle curves" if scene.curves else ""))

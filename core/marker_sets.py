@@ -490,6 +490,8 @@ def joint_centres(recording: Recording, markers: str = "auto",
     if marker_diameter is not None and not 0 < marker_diameter < 0.1:
         raise ArmsAnimationError(f"marker diameter {marker_diameter * 1000:g} mm is not a"
                                  " marker's (between 0 and 100 mm)", option="marker_diameter")
+    if markers.lower() in ("auto", *MARKER_SETS):  # a set's name in any case: LATERAL, BTS
+        markers = markers.lower()
     warnings: list[str] = []
     found = _Markers(recording, warnings)
     table, mapping = CANDIDATES, None

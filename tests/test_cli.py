@@ -385,3 +385,9 @@ def test_version_is_the_manifests_and_the_packages():
     assert result.returncode == 0
     assert result.stdout.split() == ["arms-animation", manifest]
     assert project == manifest
+
+
+def test_a_count_of_one_reads_in_the_singular():
+    from arms_animation.core.counts import counted
+
+    assert [counted(n, "frame") for n in (0, 1, 2)] == ["0 frames", "1 frame", "2 frames"]

@@ -220,6 +220,9 @@ def test_forcing_a_set_uses_only_its_rules(pig):
     lateral = joint_centres(pig, "lateral")
     np.testing.assert_array_equal(lateral.positions[:, INDEX["left_knee"]], pig.point("LKNE"))
     assert lateral.marker_set == "lateral" and "left_knee" in lateral.approximate
+    shouted = joint_centres(pig, "LATERAL")  # a set's name in capitals is the same set
+    np.testing.assert_array_equal(shouted.positions, lateral.positions)
+    assert shouted.marker_set == "lateral"
     midpoints = joint_centres(pig, "midpoints")    # Plug-in Gait has no medial markers
     assert np.isnan(midpoints.positions[:, INDEX["left_knee"]]).all()
     assert any("LKJC" in w for w in midpoints.warnings)

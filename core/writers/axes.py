@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import quaternion as quat
+from ..counts import counted
 from ..errors import ArmsAnimationError
 from ..pipeline import Animation
 from ..skeleton import LABELS, NODES
@@ -130,7 +131,7 @@ def file_motion(animation: Animation) -> FileMotion:
         raise ArmsAnimationError(f"{animation.name}: the motion has no frames to write")
     good = _valid(animation) & np.isfinite(animation.articulations).all(axis=2)
     bad = (~good).sum(axis=0)
-    carried = [f"{LABELS[j]} {int(n)} frames" for j, n in enumerate(bad) if n]
+    carried = [f"{LABELS[j]} {counted(int(n), 'frame')}" for j, n in enumerate(bad) if n]
     warnings = tuple(animation.warnings)
     if carried:
         warnings += (f"{', '.join(carried)}: left out by the fit, written as the last good "
