@@ -63,20 +63,30 @@ def import_recording(scene: bpy.types.Scene, path: str | Path,
 
     recording = read_c3d(str(path))
     result = fit(recording, options)
+    model = add_take(scene, result, path, recording if show_markers else None, z_up=z_up,
+                     follow_camera=follow_camera, trim=trim)
+    return model, result
+
+
+def add_take(scene: bpy.types.Scene, result, path: str | Path, markers=None, *,
+             z_up: bool = False, follow_camera: bool = False,
+             trim: bool = False) -> bpy.types.Object:
+    """A fit already made (a ``FitResult`` of ``path``) as a new take in ``scene``, placed
+    and staged as ``import_recording`` places it; ``markers``: the recording whose markers
+    come in too (None: none)."""
     model = add_recording_model(scene, result.animation, result.report,
                                 name=Path(path).stem, source=str(path))
     if z_up and result.animation.screen[1].upper() == "+Y":  # the file's, or a mapping's up
         model.rotation_euler = Z_UP
-    if show_markers:
-        add_markers(model, recording.labels, recording.types, recording.points,
-                    recording.first_frame)
+    if markers is not None:
+        add_markers(model, markers.labels, markers.types, markers.points, markers.first_frame)
     held.mark_held(scene, model, result.animation)
     if trim:
         held.trim(scene, result.animation)
     model[placement.FOLLOW_KEY] = bool(follow_camera)
     placement.place_take(scene, model)
     frame_models(scene)
-    return model, result
+    return model
 
 
 def add_recording_model(scene: bpy.types.Scene, animation: Animation,

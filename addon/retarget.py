@@ -56,11 +56,12 @@ class Retargeted:
 
 
 def retarget(scene: bpy.types.Scene, source: bpy.types.Object, target: bpy.types.Object,
-             bone_map_name: str = "AUTO", follow_take: bool = False) -> Retargeted:
-    """Bake ``source`` (an Arms Animation model) onto the armature ``target``."""
+             bone_map_name: str | BoneMap = "AUTO", follow_take: bool = False) -> Retargeted:
+    """Bake ``source`` (an Arms Animation model) onto the armature ``target``; the bone map
+    is AUTO, a built-in map's name, a map file's path or a ``BoneMap`` already read."""
     chosen, bones = _check(source, target, bone_map_name)
-    bpy.context.view_layer.update()  # matrix_world after a move or a turn
     frames = _frames(scene, source)
+    bpy.context.view_layer.update()  # matrix_world after a move or a turn
     articulations, root = take_motion(source, frames)
     place, turns = evaluate(articulations, _offsets(source), root)
     plan = _Plan.of(source, target, bones, place, turns, follow_take)
@@ -69,7 +70,7 @@ def retarget(scene: bpy.types.Scene, source: bpy.types.Object, target: bpy.types
     return Retargeted(action, chosen.name, bones, plan.turn, plan.scale, frames)
 
 
-def _check(source, target, name: str) -> tuple[BoneMap, dict[str, str]]:
+def _check(source, target, name: str | BoneMap) -> tuple[BoneMap, dict[str, str]]:
     """The map and its bones on the target, or one line saying what is wrong."""
     if source is None or not is_model(source):
         raise ArmsAnimationError("the source must be an imported take (an Arms Animation "
@@ -81,7 +82,9 @@ def _check(source, target, name: str) -> tuple[BoneMap, dict[str, str]]:
         raise ArmsAnimationError(f"the target {target.name!r} is an Arms Animation model: "
                                  "choose the character's armature", option="target")
     names = [bone.name for bone in target.data.bones]
-    if name.strip().upper() == "AUTO":
+    if isinstance(name, BoneMap):
+        chosen = name
+    elif name.strip().upper() == "AUTO":
         found = best_map(names)
         if found is not None:
             chosen = found[1]
@@ -130,8 +133,9 @@ def _frames(scene, source) -> np.ndarray:
     else:
         first, count = scene.frame_start, scene.frame_end - scene.frame_start + 1
     if count < 2:
-        raise ArmsAnimationError(f"the take {source.name!r} has {count} frame: a retarget "
-                                 "needs a motion of two frames or more", option="source")
+        said = "one frame" if count == 1 else "no frame"
+        raise ArmsAnimationError(f"the take {source.name!r} has {said}: a retarget needs a "
+                                 "motion of at least two frames", option="source")
     return np.arange(first, first + count, dtype=float)
 
 

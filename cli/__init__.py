@@ -19,13 +19,13 @@ import sys
 from collections.abc import Sequence
 
 from ..core.errors import ArmsAnimationError
-from . import compare, demo, export, fit, generate, info, render, view
+from . import compare, demo, export, fit, generate, info, render, retarget, view
 
 EXIT_BAD_INPUT = 2
 EXIT_WRITE_FAILED = 1
 EXIT_INTERRUPTED = 130
 EXIT_PIPE_CLOSED = 128 + getattr(signal, "SIGPIPE", 13)  # what a shell shows for ``cat``
-COMMANDS = (generate, info, demo, fit, compare, render, view, export)
+COMMANDS = (generate, info, demo, fit, compare, render, view, export, retarget)
 
 
 class Parser(argparse.ArgumentParser):
