@@ -111,8 +111,9 @@ def _bone_map(name: str):
 def _existing(given: str, suffixes: tuple[str, ...], what: str, option: str | None) -> Path:
     path = Path(given).expanduser().absolute()
     if path.suffix.lower() not in suffixes:
-        raise ArmsAnimationError(f"{given}: {what} must be a {' or '.join(suffixes)} file",
-                                 option=option)
+        kinds = suffixes[0] if len(suffixes) == 1 else (
+            f"{', '.join(suffixes[:-1])} or {suffixes[-1]}")
+        raise ArmsAnimationError(f"{given}: {what} must be a {kinds} file", option=option)
     if not path.is_file():
         raise ArmsAnimationError(f"{given}: no such file ({what})", option=option)
     return path

@@ -44,6 +44,18 @@ def startup():
 
 
 @pytest.fixture
+def rigify(scene):
+    """The empty scene with Blender's Rigify enabled (its metarigs, its generator)."""
+    import addon_utils
+
+    addon_utils.enable("rigify", default_set=True)
+    try:
+        yield scene
+    finally:
+        addon_utils.disable("rigify", default_set=True)
+
+
+@pytest.fixture
 def model(scene):
     """The scene with a 1.75 m model built through the operator."""
     import bpy

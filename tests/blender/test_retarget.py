@@ -21,17 +21,6 @@ SEGMENTS = ("left_hip", "left_knee", "right_hip", "right_knee",
 TOLERANCE = 5.0  # degrees
 
 
-@pytest.fixture
-def rigify(scene):
-    import addon_utils
-
-    addon_utils.enable("rigify", default_set=True)
-    try:
-        yield scene
-    finally:
-        addon_utils.disable("rigify", default_set=True)
-
-
 def import_take(scene) -> bpy.types.Object:
     assert bpy.ops.arms_animation.import_recording(filepath=str(PIG)) == {"FINISHED"}
     return bpy.context.view_layer.objects.active
@@ -237,4 +226,4 @@ def test_a_take_of_one_frame_is_refused(scene):
     take = add_recording_model(scene, one, {}, "still", "still.c3d")
     rig = mixamo_rig(scene)
     message = _refused(scene, source=take.name, target=rig.name)
-    assert "1 frame" in message
+    assert "has one frame" in message
