@@ -1,7 +1,7 @@
 """``arms-animation retarget`` as users run it (a subprocess with the venv's Python): the
-Plug-in Gait walk onto a Rigify metarig's .blend and a Mixamo-named FBX; the saved
-character's bones move as the Retarget operator moves them in Blender; bad input is one
-line, exit 2, no file."""
+Plug-in Gait walk onto a Rigify metarig's .blend, a Mixamo-named FBX and a metarig in
+glTF; the saved character's bones move as the Retarget operator moves them in Blender;
+bad input is one line, exit 2, no file."""
 
 from __future__ import annotations
 
@@ -99,23 +99,42 @@ def test_the_walk_onto_a_rigify_metarig_blend_moves_its_bones_as_the_operator_do
 def test_the_walk_onto_a_mixamo_fbx_is_recognised_and_moves_as_the_operator_does(
         scene, tmp_path):
     """Mixamo's characters come as FBX; --follow-take walks the take's way in the world."""
-    rig = mixamo_rig(scene)
-    character, out = tmp_path / "Mixamo character.fbx", tmp_path / "walk.blend"
-    export_fbx(rig, character)
-    proc = retarget(PIG, "--character", character, "-o", out, "--follow-take")  # AUTO
+    character = tmp_path / "Mixamo character.fbx"
+    export_fbx(mixamo_rig(scene), character)
+    imported_alike(tmp_path, character, "Mixamo", "mixamorig:LeftHand", "--follow-take")
+
+
+def test_the_walk_onto_a_metarig_in_gltf_is_recognised_and_moves_as_the_operator_does(
+        rigify, tmp_path):
+    character = tmp_path / "metarig.glb"
+    metarig(location=(0.0, 0.0, 0.0))
+    bpy.ops.export_scene.gltf(filepath=str(character), export_format="GLB")
+    imported_alike(tmp_path, character, "Rigify metarig", "hand.L")
+
+
+def imported_alike(tmp_path, character, bone_map: str, hand: str, *flags: str) -> None:
+    """The command onto ``character`` (AUTO), then the operator onto the same file imported
+    here: the saved character's bones where the operator's are, and walking."""
+    out = tmp_path / "walk.blend"
+    proc = retarget(PIG, "--character", character, "-o", out, *flags)
     assert proc.returncode == 0, proc.stderr
-    assert "(Mixamo): 315 frames, 15 bones" in proc.stdout and len(proc.stdout.splitlines()) == 1
-    bpy.ops.wm.read_factory_settings(use_empty=True)  # the FBX into an empty scene, as there
-    bpy.ops.import_scene.fbx(filepath=str(character))
+    assert f"({bone_map}): 315 frames, 15 bones" in proc.stdout
+    assert len(proc.stdout.splitlines()) == 1
+    bpy.ops.wm.read_factory_settings(use_empty=True)  # the file into an empty scene, as there
+    if character.suffix == ".fbx":
+        bpy.ops.import_scene.fbx(filepath=str(character))
+    else:
+        bpy.ops.import_scene.gltf(filepath=str(character))
     imported = next(o for o in bpy.context.scene.objects if o.type == "ARMATURE")
     name = imported.name
-    expected = by_the_operator(bpy.context.scene, imported, "AUTO", follow_take=True)
+    expected = by_the_operator(bpy.context.scene, imported, "AUTO",
+                               follow_take="--follow-take" in flags)
     scene, rigs, _ = opened(out)
     assert [r.name for r in rigs] == [name]
     got = bone_ends(scene, rigs[0])
     assert np.abs(got - expected).max() < CLOSE
-    hand = sorted(b.name for b in rigs[0].pose.bones).index("mixamorig:LeftHand")
-    assert np.ptp(got[:, hand, 0], axis=0).max() > 1.0
+    index = sorted(b.name for b in rigs[0].pose.bones).index(hand)
+    assert np.ptp(got[:, index, 0], axis=0).max() > 1.0  # it walks: the hand travels metres
 
 
 def one_frame_take(path) -> None:
