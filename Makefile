@@ -70,6 +70,7 @@ benchmark: $(VENV)/.installed
 	$(PY) benchmarks/joint_centres_speed.py
 	$(PY) benchmarks/pig_angles_speed.py
 	$(PY) benchmarks/blender_speed.py
+	$(PY) benchmarks/retarget_cli_speed.py
 	$(PY) benchmarks/fit_memory.py
 	$(PY) benchmarks/batch_speed.py
 	$(PY) benchmarks/info_speed.py
