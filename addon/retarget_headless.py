@@ -57,8 +57,14 @@ class RetargetDone:
     seconds: float  # the retarget alone (not Blender's start, the fit, loading nor saving)
 
     def line(self) -> str:
-        return (f"{self.output}: {self.take} onto {self.armature} ({self.bone_map}): "
-                f"{self.frames} frames, {self.bones} bones, legs x{self.scale:.2f}")
+        return (f"{self.output}: {_shown(self.take)} onto {_shown(self.armature)} "
+                f"({_shown(self.bone_map)}): {self.frames} frames, {self.bones} bones, legs "
+                f"x{self.scale:.2f}")
+
+
+def _shown(name: str) -> str:
+    """A name from a file as it is, unless a control character in it would break the line."""
+    return name if name.isprintable() else repr(name)
 
 
 def run_plan(plan: RetargetPlan) -> RetargetDone:
