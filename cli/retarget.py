@@ -15,10 +15,14 @@ import argparse
 import os
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from ..core.bone_maps import BUILT_IN
+from ..core.bone_maps import BUILT_IN, BoneMap
 from ..core.errors import ArmsAnimationError
 from . import fit as fit_command
+
+if TYPE_CHECKING:
+    from ..addon.retarget_headless import RetargetPlan
 
 AUTO = "AUTO"
 # The retarget's own settings, in the add-on's words -> this command's (None: TAKE itself).
@@ -64,7 +68,7 @@ def run(args: argparse.Namespace) -> None:
     print(done.line())
 
 
-def make_plan(args: argparse.Namespace):
+def make_plan(args: argparse.Namespace) -> RetargetPlan:
     """Every file and option checked (a bone map file read), then the take fitted by the core
     (as ``fit`` and the add-on's importer fit it): nothing is written yet."""
     from ..addon.retarget_headless import CHARACTER_SUFFIXES, RetargetPlan
@@ -99,7 +103,7 @@ def _require_blender() -> None:
     check_blender(bpy.app.version)
 
 
-def _bone_map(name: str):
+def _bone_map(name: str) -> BoneMap | None:
     """None for AUTO; a built-in map, or a map file read and checked now."""
     from ..core.bone_maps import bone_map
 

@@ -173,6 +173,7 @@ def _without_forearm(rig) -> None:
     ("take of another kind", "the take must be a .c3d file"),
     ("output folder missing", "typo does not exist (option --output)"),
     ("output not a .blend", "must end in .blend (option --output)"),
+    ("output is the character", "character.blend: is the character itself"),
     ("unknown bone map", "unknown bone map 'UNREAL'"),
     ("no recognisable bones", "armature 'Plain' has no recognisable bones"),
     ("bones the map names, lacking", "lacks bones the bone map 'Mixamo' names: "
@@ -209,6 +210,8 @@ def test_bad_input_is_one_line_exit_2_and_no_file(scene, tmp_path, case, message
         out = tmp_path / "typo" / "out.blend"
     elif case == "output not a .blend":
         out = tmp_path / "out.fbx"
+    elif case == "output is the character":
+        out = character
     elif case == "unknown bone map":
         extra = ["--bone-map", "UNREAL"]
     elif case == "one frame":
