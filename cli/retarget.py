@@ -3,7 +3,7 @@
 TAKE is a C3D recording (fitted on the way, with ``fit``'s options) or a
 fitted file of ours; CHARACTER a ``.blend`` (opened) or an ``.fbx``, ``.glb``
 or ``.gltf`` (imported with Blender's own importers). Every option and file
-is checked, and the take fitted, before Blender loads anything; the rig's own
+is checked, and the take fitted, before Blender reads any file; the rig's own
 refusals (no recognisable bones, a map's bones it lacks, a take of one frame)
 come before the save. Either way: one ``error: ...`` line, exit 2, nothing
 written. The bake is the add-on's (``addon.retarget_headless.run_plan``).
