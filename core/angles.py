@@ -1,28 +1,23 @@
-"""Anatomical decompositions: articulations to clinical angles and back
-(docs/model.md, joint angles).
+"""Joint angles of the tree: Plug-in Gait's outputs, keys to articulations and back, the
+shoulders' globe angles and the limits' swing and twist (docs/model.md, joint angles).
 
-Clinical angles are measured from the anatomical position (standing, arms
-hanging, palms forward). For a joint with articulation q and anatomical
-reference A (the articulation of that position: arm down for the shoulders,
-the identity elsewhere), R = q A^-1 is split into Cardan angles (a, b, c),
-R = R1(a) R2(b) R3(c): flexion about X first, then the axis across the
-segment, the segment's own axis last. Each joint's signs turn them into
-flexion (+) / extension, abduction (+) / adduction (spine and pelvis: lateral
-tilt), internal (+) / external rotation (spine and pelvis: axial rotation).
-A left joint is read as the mirror image of a right one (reflection in the
-X = 0 plane), so both sides give the same numbers for mirrored poses.
+An angle under a Plug-in Gait label is Plug-in Gait's angle: the tree's
+segments stand in for the markers' frames (:mod:`.plugin_gait.tree`) and go
+through Plug-in Gait's own output table (sequence, signs and offsets per
+side; Vicon, *Plug-in Gait Reference Guide*; Baker 2001; pyCGM, pyCGM2). A
+joint's key in a motion file names the output its articulation decides (the
+hip's is ``{L,R}HipAngles``, the neck's the spine's, the head's the neck's,
+the root's the pelvis's against the model's progression frame, +Y), so a key
+reads back as written while the sequence's middle angle stays within 90
+degrees.
 
-The table below gives the hips, knees, shoulders, elbows, spine and
-pelvis. The leaves follow the same rule: the head as the spine, the ankles as
-the hips (x dorsiflexion, y eversion, z internal rotation), the wrists with
-X-Z-Y (the forearm lies along Y: x flexion, y radial deviation, z pronation).
-
-Beside the Cardan angles (which lock at 90 degrees of abduction), the
-shoulders have the ISB globe angles (Wu et al. 2005, J Biomech 38:981, Y-X-Y
-humerus in thorax: plane of elevation, 0 = to the side, 90 = forward;
-elevation; axial rotation, internal +), and the limits (section 8) have the
+Beside them, for shoulders, the ISB globe angles (Wu et al. 2005, J Biomech
+38:981, Y-X-Y humerus in thorax: plane of elevation, 0 = to the side, 90 =
+forward; elevation; axial rotation, internal +), and for the limits the
 swing of the segment by plane and elevation plus the twist about it: neither
-locks where the Cardan angles do.
+locks where the Cardan angles do. Both are measured from the anatomical
+position of the tree (arms hanging: the shoulder's articulation turned by
+-90 degrees about X).
 """
 
 from __future__ import annotations
@@ -33,27 +28,18 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import quaternion as quat
-from .skeleton import INDEX, KINDS, NODES, side
-from .vertical import MODEL_UP, axis
+from .plugin_gait.model import up_vector
+from .plugin_gait.outputs import LABELS as PIG_LABELS
+from .plugin_gait.tree import joint_angles, joint_articulation, tree_angles
+from .skeleton import KINDS, NODES, side
+from .vertical import MODEL_UP
 
 X, Y, Z = np.eye(3)
 _ARM_DOWN = tuple(quat.from_axis_angle(X, np.radians(-90.0)))
 _MIRROR = np.array([1.0, 1.0, -1.0, -1.0])  # q -> its mirror image in the X = 0 plane
 
-ANGLE_LABELS: tuple[str, ...] = (
-    "LHipAngles", "RHipAngles", "LKneeAngles", "RKneeAngles",
-    "LShoulderAngles", "RShoulderAngles", "LElbowAngles", "RElbowAngles",
-    "LSpineAngles", "RSpineAngles", "LPelvisAngles", "RPelvisAngles",
-)
-# label -> (node, mirrored): spine and pelvis are written once per side, the left mirrored
-ANGLE_SOURCES: dict[str, tuple[str, bool]] = {
-    "LHipAngles": ("left_hip", False), "RHipAngles": ("right_hip", False),
-    "LKneeAngles": ("left_knee", False), "RKneeAngles": ("right_knee", False),
-    "LShoulderAngles": ("left_shoulder", False), "RShoulderAngles": ("right_shoulder", False),
-    "LElbowAngles": ("left_elbow", False), "RElbowAngles": ("right_elbow", False),
-    "LSpineAngles": ("neck", True), "RSpineAngles": ("neck", False),
-    "LPelvisAngles": ("back", True), "RPelvisAngles": ("back", False),
-}
+# Plug-in Gait's 26 outputs: every one of them the tree gives (its DESCRIPTION in a file says so)
+ANGLE_LABELS: tuple[str, ...] = PIG_LABELS
 
 CARDAN = ("flexion", "abduction", "rotation")
 GLOBE = ("plane", "elevation", "rotation")
@@ -62,26 +48,25 @@ HINGE = ("flexion",)
 
 @dataclass(frozen=True)
 class Anatomy:
-    """A kind of joint: its anatomical reference, its segment and its Cardan convention."""
+    """A kind of joint: its anatomical reference and its segment, for the globe angles and the
+    limits' swing and twist (its Plug-in Gait output is :mod:`.plugin_gait.tree`'s)."""
 
     rest: tuple[float, float, float]  # segment direction in the neutral pose (parent axes)
     front: tuple[float, float, float]  # where flexion moves the segment, anatomical position
-    order: str  # Cardan axes, e.g. "XYZ": R = Rx(a) Ry(b) Rz(c)
-    signs: tuple[int, int, int]  # right side (or midline): clinical = signs * (a, b, c)
     hinge: bool = False  # from the skeleton's kinds (below): flexion about X only
     reference: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)  # A
 
 
 _CONVENTIONS: dict[str, Anatomy] = {
-    "back": Anatomy((0, 0, 1), (0, 1, 0), "XYZ", (-1, 1, 1)),
-    "neck": Anatomy((0, 0, 1), (0, 1, 0), "XYZ", (-1, 1, 1)),
-    "head": Anatomy((0, 0, 1), (0, 1, 0), "XYZ", (-1, 1, 1)),
-    "shoulder": Anatomy((0, 1, 0), (0, 1, 0), "XYZ", (1, -1, 1), reference=_ARM_DOWN),
-    "elbow": Anatomy((0, 1, 0), (0, 0, 1), "XYZ", (1, 0, 0)),
-    "wrist": Anatomy((0, 1, 0), (0, 0, 1), "XZY", (1, -1, -1)),
-    "hip": Anatomy((0, 0, -1), (0, 1, 0), "XYZ", (1, -1, 1)),
-    "knee": Anatomy((0, 0, -1), (0, -1, 0), "XYZ", (-1, 0, 0)),
-    "ankle": Anatomy((0, 0, -1), (0, 1, 0), "XYZ", (1, -1, 1)),
+    "back": Anatomy((0, 0, 1), (0, 1, 0)),
+    "neck": Anatomy((0, 0, 1), (0, 1, 0)),
+    "head": Anatomy((0, 0, 1), (0, 1, 0)),
+    "shoulder": Anatomy((0, 1, 0), (0, 1, 0), reference=_ARM_DOWN),
+    "elbow": Anatomy((0, 1, 0), (0, 0, 1)),
+    "wrist": Anatomy((0, 1, 0), (0, 0, 1)),
+    "hip": Anatomy((0, 0, -1), (0, 1, 0)),
+    "knee": Anatomy((0, 0, -1), (0, -1, 0)),
+    "ankle": Anatomy((0, 0, -1), (0, 1, 0)),
 }
 
 _JOINT_KIND = {node.removeprefix("left_").removeprefix("right_"): kind
@@ -103,7 +88,7 @@ def components(node: str) -> tuple[str, ...]:
     return CARDAN + GLOBE[:2] if node.endswith("shoulder") else CARDAN
 
 
-# --- Cardan angles --------------------------------------------------------------------------
+# --- one joint: the mirror of a left joint (globe angles), its Plug-in Gait output ---------
 
 def _relative(node: str, q: np.ndarray) -> np.ndarray:
     """R = q A^-1, mirrored for a left joint so that it reads as a right one."""
@@ -119,54 +104,19 @@ def _absolute(node: str, r: np.ndarray) -> np.ndarray:
     return quat.multiply(r, anatomy(node).reference)
 
 
-def _cardan(r: np.ndarray, order: str) -> np.ndarray:
-    """Intrinsic Tait-Bryan angles (radians, (..., 3)) with R = Ri(a) Rj(b) Rk(c)."""
-    i, j, k = ("XYZ".index(axis) for axis in order)
-    s = 1.0 if (j - i) % 3 == 1 else -1.0  # cyclic order, or not
-    m = _elements(r)
-    b = np.arcsin(np.clip(s * m(i, k), -1.0, 1.0))
-    a = np.arctan2(-s * m(j, k), m(k, k))
-    c = np.arctan2(-s * m(i, j), m(i, i))
-    return np.stack((a, b, c), axis=-1)
-
-
-def _elements(r: np.ndarray):
-    """Entry (row, column) of the rotation matrices of ``r``, one at a time: the Cardan angles
-    need five of the nine, and building only those keeps a long motion's angles fast."""
-    w, *v = np.moveaxis(quat.normalize(r), -1, 0)
-
-    def entry(row: int, column: int) -> np.ndarray:
-        if row == column:
-            return 1.0 - 2.0 * (v[0] ** 2 + v[1] ** 2 + v[2] ** 2 - v[row] ** 2)
-        third = 3 - row - column
-        sign = 1.0 if (column - row) % 3 == 1 else -1.0
-        return 2.0 * (v[row] * v[column] - sign * w * v[third])
-
-    return entry
-
-
-def _from_cardan(angles: np.ndarray, order: str) -> np.ndarray:
-    axes = [np.eye(3)["XYZ".index(axis)] for axis in order]
-    r = quat.from_axis_angle(axes[0], angles[..., 0])
-    for n in (1, 2):
-        r = quat.multiply(r, quat.from_axis_angle(axes[n], angles[..., n]))
-    return r
-
-
 def anatomical(node: str, q: ArrayLike) -> np.ndarray:
-    """Clinical angles (degrees, (..., 3): flexion, abduction, rotation) of articulations
-    (..., 4); a hinge's abduction and rotation are 0."""
-    kind = anatomy(node)
-    q = np.asarray(q, dtype=float)
-    return np.degrees(_cardan(_relative(node, q), kind.order)) * np.array(kind.signs) + 0.0
+    """The Plug-in Gait output ``node``'s key names (degrees, (..., 3)), from articulations
+    (..., 4): x, y, z as Nexus writes them (a hinge's y and z are 0)."""
+    return joint_angles(node, np.asarray(q, dtype=float))
 
 
 def articulation(node: str, angles: ArrayLike) -> np.ndarray:
-    """The articulation (..., 4) of clinical angles (degrees, (..., 3)); a hinge uses flexion
-    only."""
-    kind = anatomy(node)
-    angles = np.radians(np.asarray(angles, dtype=float)) * np.array(kind.signs)
-    return _absolute(node, _from_cardan(angles, kind.order))
+    """The articulation (..., 4) that reads ``angles`` (degrees, (..., 3)) in ``node``'s
+    output; a hinge uses the first (flexion) only."""
+    angles = np.array(angles, dtype=float)
+    if anatomy(node).hinge:
+        angles[..., 1:] = 0.0
+    return joint_articulation(node, angles)
 
 
 # --- ISB globe angles of the shoulder ---------------------------------------------------------
@@ -207,27 +157,21 @@ def _shoulder(node: str) -> None:
 
 # --- every joint at once: what a C3D file carries ---------------------------------------------
 
-def clinical_angles(articulations: ArrayLike, up: str = MODEL_UP) -> dict[str, np.ndarray]:
-    """``ANGLE_LABELS`` -> (frames, 3) degrees, from (frames, 15, 4) articulations.
+def clinical_angles(articulations: ArrayLike, up: str = MODEL_UP,
+                    positions: ArrayLike | None = None) -> dict[str, np.ndarray]:
+    """``ANGLE_LABELS`` -> (frames, 3) degrees: Plug-in Gait's outputs of the tree.
 
-    The pelvis is the root's orientation relative to the lab's axes, upright
-    along the lab's vertical ``up`` (as the fit decided it, the animation's
-    ``screen[1]``: "+Z", "+Y" ...).
+    ``articulations`` (frames, 15, 4) in the lab's axes, upright along ``up``
+    (the animation's ``screen[1]``: "+Z", "+Y" ...); ``positions`` (frames,
+    15, 3) metres, for the progression frame's walk (without them the
+    pelvis's facing decides it).
     """
-    articulations = np.asarray(articulations, dtype=float)
-    key = up.strip().upper()
-    key = key if key[:1] in "+-" else "+" + key
-    index, sign = axis(key)
-    upright = quat.arc(sign * np.eye(3)[index], Z)  # turns the lab's vertical onto the model's
-    out = {}
-    for label in ANGLE_LABELS:
-        node, mirrored = ANGLE_SOURCES[label]
-        q = articulations[:, INDEX[node]]
-        if node == "back" and key != "+Z":
-            q = quat.multiply(upright, q)
-        angles = anatomical(node, q)
-        out[label] = angles * np.array([1.0, -1.0, -1.0]) if mirrored else angles
-    return out
+    try:
+        vertical = up_vector(up)
+    except KeyError:
+        raise ValueError(f"not a lab axis: {up!r} (expected +X, -Y, Z ...)") from None
+    return tree_angles(np.asarray(articulations, dtype=float), vertical,
+                       None if positions is None else np.asarray(positions, dtype=float))
 
 
 # --- the limits' decomposition (section 8): swing by plane and elevation, twist -------------

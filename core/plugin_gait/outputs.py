@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .fast import dot
-from .rotations import cardan, wrap_once
+from .rotations import about_x, about_y, cardan, relative, wrap_once
 
 SIDES = (("left", "L"), ("right", "R"))
 _TERM = re.compile(r"^(?P<pre>-?\d+)?(?P<sign>[+-])?a(?P<index>[012])(?P<post>[+-]\d+)?$")
@@ -96,6 +96,7 @@ LABELS: tuple[str, ...] = tuple(
 def output_angles(output: Output, side: str, parent: np.ndarray, child: np.ndarray) -> np.ndarray:
     """``(frames, 3)`` degrees of one output on one side, from the two segment frames."""
     raw = cardan(output.sequence, parent, child)
+    raw = _unlocked(output, side, parent, child, raw)
     out = np.empty(raw[0].shape + (3,))
     for k, c in enumerate(output.signs(side)):
         value = np.degrees(raw[c.index])
@@ -106,6 +107,37 @@ def output_angles(output: Output, side: str, parent: np.ndarray, child: np.ndarr
         out[..., k] = value
     # a negated angle of exactly 180 reads -180: Nexus's range is (-180, 180]
     return np.where(out == -180.0, 180.0, out)
+
+
+# |sin| of the middle angle above this is the gimbal lock: within 0.001 degrees of +-90
+_LOCK = 1.0 - 1e-10
+
+
+def _unlocked(output: Output, side: str, parent: np.ndarray, child: np.ndarray, raw):
+    """The Cardan angles with a reading chosen where the middle one is at +-90 degrees.
+
+    There the first and third axes coincide and only their sum (or difference)
+    is defined: the first angle is set where its written component reads 0 and
+    the third (about the child segment's own axis) takes the whole turn, as
+    the shoulder's globe angles do at their pole. Markers never land exactly
+    on it; the tree's neutral arm (shoulder flexion 90) does.
+    """
+    lock = np.abs(np.sin(raw[1])) > _LOCK
+    if not lock.any():
+        return raw
+    first = next(c for c in output.signs(side) if c.index == 0)
+    a = np.radians(-first.offset * first.sign)
+    shape = lock.shape + (3, 3)
+    m = relative(np.broadcast_to(parent, shape)[lock], np.broadcast_to(child, shape)[lock])
+    if output.sequence == "XYZ":  # Rx(-a) M = Ry(b) Rz(c)
+        n = np.swapaxes(about_x(a), -1, -2) @ m
+        c = np.arctan2(n[..., 1, 0], n[..., 1, 1])
+    else:  # YXZ: Ry(-a) M = Rx(b) Rz(c)
+        n = np.swapaxes(about_y(a), -1, -2) @ m
+        c = np.arctan2(-n[..., 0, 1], n[..., 0, 0])
+    first_angle, third = np.array(raw[0], dtype=float), np.array(raw[2], dtype=float)
+    first_angle[lock], third[lock] = a, c
+    return first_angle, raw[1], third
 
 
 def abs_ankle_angle(tibia: np.ndarray, foot: np.ndarray) -> np.ndarray:

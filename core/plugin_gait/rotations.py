@@ -42,6 +42,14 @@ def about_x(angle: np.ndarray | float) -> np.ndarray:
                      np.stack((zero, s, c), -1)), -2)
 
 
+def about_z(angle: np.ndarray | float) -> np.ndarray:
+    """Rz(angle), frame by frame where ``angle`` is an array (radians)."""
+    c, s = np.cos(angle), np.sin(angle)
+    zero, one = np.zeros_like(c), np.ones_like(c)
+    return np.stack((np.stack((c, -s, zero), -1), np.stack((s, c, zero), -1),
+                     np.stack((zero, zero, one), -1)), -2)
+
+
 Angles = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 

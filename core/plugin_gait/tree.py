@@ -1,0 +1,195 @@
+"""Plug-in Gait's angles from the tree: its segments standing in for the markers' frames.
+
+Where only joint centres exist (other marker sets, the model's own motions)
+the 15-node tree still has every segment Plug-in Gait measures: the root
+turns the pelvis, each hip its femur, each knee its tibia, each ankle its
+foot, the neck the thorax (the shoulder girdle), the head, each shoulder
+its humerus, each elbow its radius, each wrist its hand. A segment's frame
+is the node's global rotation times a fixed turn from the model's axes
+(x right, y forward, z up) to the axes Plug-in Gait gives that segment in
+the same pose (Davis et al. 1991; Vicon, *Plug-in Gait Reference Guide*),
+and the frames go through the same output table as the markers' frames
+(:mod:`.outputs`). The leaves' turns are those of :mod:`..leaves`, so a fit
+whose leaves follow Plug-in Gait's feet, hands and head gives their frames back.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import quaternion as quat
+from ..leaves import SOURCES as LEAF_SOURCES
+from ..model import evaluate
+from ..skeleton import INDEX, NODES, side
+from .outputs import ABS_ANKLE, OUTPUTS, SIDES, Output, abs_ankle_angle, output_angles
+from .rotations import about_x, about_y, about_z
+from .segments import progression_axes
+
+_E = np.eye(3)
+X, Y, Z = _E
+
+
+def _columns(x, y, z) -> np.ndarray:
+    return np.stack((x, y, z), axis=-1).astype(float)
+
+
+# A segment's Plug-in Gait axes (columns) in its node's axes, the node at the identity.
+# Pelvis, femur, tibia, head: x forward, y to the body's left, z up (the leg's z runs up the
+# segment). Thorax: x forward, y right, z down. Humerus and radius of the arm pointing
+# forward (the tree's neutral), elbow flexed about the tree's x: z back up the arm, y the
+# elbow's axis (x right), x down. Feet and hands: the leaves' alignments, inverted.
+_UPRIGHT = _columns(Y, -X, Z)
+_THORAX = _columns(Y, X, -Z)
+_ARM = _columns(-Z, X, -Y)
+AXES: dict[str, np.ndarray] = {
+    "back": _UPRIGHT, "left_hip": _UPRIGHT, "right_hip": _UPRIGHT,
+    "left_knee": _UPRIGHT, "right_knee": _UPRIGHT, "neck": _THORAX, "head": _UPRIGHT,
+    "left_shoulder": _ARM, "right_shoulder": _ARM, "left_elbow": _ARM, "right_elbow": _ARM,
+    **{leaf: alignment.T for leaf, (_, _, alignment) in LEAF_SOURCES.items()},
+}
+
+# Plug-in Gait's segment names -> the node that turns it ("{}": the side's)
+SEGMENT_NODES = {"pelvis": "back", "thorax": "neck", "head": "head", "femur": "{}_hip",
+                 "tibia": "{}_knee", "foot": "{}_ankle", "humerus": "{}_shoulder",
+                 "radius": "{}_elbow", "hand": "{}_wrist"}
+
+# The model's own progression frame: it faces +Y, z up (the pelvis's axes at rest).
+MODEL_PROGRESSION = _UPRIGHT
+
+
+def segment_node(segment: str, side_: str) -> str:
+    return SEGMENT_NODES[segment].format(side_)
+
+
+def tree_frames(articulations: np.ndarray) -> dict[str, np.ndarray]:
+    """node -> ``(frames, 3, 3)``: the Plug-in Gait frame of the segment that node turns."""
+    articulations = np.asarray(articulations, dtype=float)
+    with np.errstate(invalid="ignore"):
+        _, turns = evaluate(articulations, np.zeros((len(NODES), 3)))
+        matrices = quat.to_matrix(turns)
+    return {node: matrices[:, INDEX[node]] @ AXES[node] for node in NODES}
+
+
+def tree_progression(frames: dict[str, np.ndarray], up: np.ndarray,
+                     positions: np.ndarray | None = None) -> np.ndarray:
+    """The progression frame (3, 3) by Plug-in Gait's rule, the tree's hips for the ASIS.
+
+    The walk is the left hip centre's travel (``positions``, metres); under
+    0.8 m of it (or without positions) the tree pelvis's facing over the
+    middle tenth of the frames decides, as :func:`.segments.progression_axes`.
+    """
+    pelvis = frames["back"]
+    forward, left = pelvis[..., 0], pelvis[..., 1]
+    if positions is None:  # a point that never travels: the facing decides
+        lasi, rasi = 1e-3 * left, -1e-3 * left
+    else:
+        lasi, rasi = positions[:, INDEX["left_hip"]], positions[:, INDEX["right_hip"]]
+    sacr = (lasi + rasi) / 2.0 - 0.1 * forward
+    with np.errstate(invalid="ignore"):
+        return progression_axes(lasi, rasi, sacr, up)
+
+
+def tree_angles(articulations: np.ndarray, up: np.ndarray,
+                positions: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """Every Plug-in Gait output the tree gives, label -> ``(frames, 3)`` degrees.
+
+    All 26: the tree has each segment the outputs name. ``up``: the lab's
+    vertical (a unit vector); ``positions``: the tree's joint centres
+    ``(frames, 15, 3)`` metres, for the progression frame's walk.
+    """
+    frames = tree_frames(articulations)
+    g = tree_progression(frames, np.asarray(up, dtype=float), positions)
+    count = len(frames["back"])
+    out: dict[str, np.ndarray] = {}
+    with np.errstate(invalid="ignore"):
+        for output in OUTPUTS:
+            for side_, letter in SIDES:
+                parent, child = (_frame(frames, g, name, side_, count)
+                                 for name in (output.parent, output.child))
+                out[output.label(letter)] = output_angles(output, side_, parent, child) + 0.0
+        for side_, letter in SIDES:
+            out[f"{letter}{ABS_ANKLE}"] = abs_ankle_angle(frames[f"{side_}_knee"],
+                                                          frames[f"{side_}_ankle"])
+    return out
+
+
+def _frame(frames, g, name: str, side_: str, count: int) -> np.ndarray:
+    if name == "progression":
+        return np.broadcast_to(g, (count, 3, 3))
+    return frames[segment_node(name, side_)]
+
+
+# --- one joint's key: the output its articulation alone decides -----------------------------
+
+# node -> (output name, whether the node's articulation turns the output's parent): the
+# spine is the thorax (neck) as parent of the pelvis, the neck the head as parent of the
+# thorax, the pelvis the root against the model's progression frame.
+KEY_OUTPUTS = {"back": "Pelvis", "neck": "Spine", "head": "Neck", "hip": "Hip",
+               "knee": "Knee", "ankle": "Ankle", "shoulder": "Shoulder", "elbow": "Elbow",
+               "wrist": "Wrist"}
+_PARENT_TURNED = {"neck", "head"}
+
+
+def key_output(node: str) -> tuple[Output, str]:
+    """The output a node's key means, and the side it is read on (the right on the midline)."""
+    name = KEY_OUTPUTS[node.removeprefix("left_").removeprefix("right_")]
+    return next(o for o in OUTPUTS if o.name == name), "left" if side(node) < 0 else "right"
+
+
+def _fixed_frames(node: str) -> tuple[np.ndarray, np.ndarray]:
+    """(A, B): the output is ``sequence(Aᵀ · q · B)``, or ``Aᵀ · qᵀ · B`` where the node's
+    articulation turns the output's parent."""
+    if node == "back":
+        return MODEL_PROGRESSION, AXES["back"]
+    if node == "neck":
+        return AXES["neck"], AXES["back"]
+    if node == "head":
+        return AXES["head"], AXES["neck"]
+    parent = {"hip": "back", "shoulder": "neck"}.get(node.split("_", 1)[1])
+    if parent is None:  # the side's previous segment
+        chain = {"knee": "hip", "ankle": "knee", "elbow": "shoulder", "wrist": "elbow"}
+        parent = f"{node.split('_', 1)[0]}_{chain[node.split('_', 1)[1]]}"
+    return AXES[parent], AXES[node]
+
+
+def joint_angles(node: str, q: np.ndarray) -> np.ndarray:
+    """The output of ``node``'s key (degrees, (..., 3)) from its articulations (..., 4)."""
+    output, side_ = key_output(node)
+    a, b = _fixed_frames(node)
+    turn = quat.to_matrix(np.asarray(q, dtype=float))
+    shape = turn.shape[:-2]
+    turn = turn.reshape(-1, 3, 3)
+    if node in _PARENT_TURNED:
+        parent, child = turn @ a, np.broadcast_to(b, turn.shape)
+    else:
+        parent, child = np.broadcast_to(a, turn.shape), turn @ b
+    with np.errstate(invalid="ignore"):
+        angles = output_angles(output, side_, parent, child)
+    return angles.reshape(shape + (3,)) + 0.0
+
+
+def joint_articulation(node: str, angles: np.ndarray) -> np.ndarray:
+    """The articulation (..., 4) whose output reads ``angles`` (degrees, (..., 3)).
+
+    Each written component ``sign · a[i] + offset`` is solved for ``a[i]``,
+    the sequence's matrix built and the fixed frames taken off. Exact while
+    the sequence's middle angle stays within +-90 degrees.
+    """
+    output, side_ = key_output(node)
+    angles = np.asarray(angles, dtype=float)
+    raw = [None, None, None]
+    for k, c in enumerate(output.signs(side_)):
+        raw[c.index] = np.radians((angles[..., k] - c.offset) * c.sign)
+    m = _sequence(output.sequence, *raw)
+    a, b = _fixed_frames(node)
+    if node in _PARENT_TURNED:  # M = Aᵀ qᵀ B: q = B Mᵀ Aᵀ
+        turn = b @ np.swapaxes(m, -1, -2) @ a.T
+    else:  # M = Aᵀ q B: q = A M Bᵀ
+        turn = a @ m @ b.T
+    return quat.from_matrix(turn)
+
+
+def _sequence(sequence: str, first, second, third) -> np.ndarray:
+    about = {"X": about_x, "Y": about_y, "Z": about_z}
+    i, j, k = (about[axis] for axis in sequence)
+    return i(first) @ j(second) @ k(third)
