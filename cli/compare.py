@@ -12,8 +12,8 @@ import argparse
 import json
 from pathlib import Path
 
-_COMPONENTS = ("x: flexion (+) / extension", "y: abduction (+) / adduction",
-               "z: internal (+) / external rotation")
+# Plug-in Gait's components: each output's signs are Nexus's (docs/plug-in-gait.md)
+_COMPONENTS = ("x: sagittal", "y: frontal", "z: transverse")
 
 
 def add(commands) -> None:
@@ -59,16 +59,15 @@ def run(args: argparse.Namespace) -> None:
 
 def plot(folder: Path, a, b, frames_as_is: bool) -> list[Path]:
     """One PNG per angle label: the x, y, z curves of both files over each other."""
-    from ..core.angles import ANGLE_LABELS
-    from ..core.compare import HINGE_LABELS, curves
+    from ..core.compare import curves, held
     from ..core.paths import make_output_dir
     from .plots import figure_classes, save_png
 
     canvas, figure_type = figure_classes()
     folder = make_output_dir(folder, option="plot")
     written = []
-    for label in ANGLE_LABELS:
-        rows = 1 if label in HINGE_LABELS else 3
+    for label in held(a, b):
+        rows = 3
         figure = figure_type(figsize=(8, 2.4 * rows + 0.8), dpi=100, layout="constrained")
         axes = figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
         for t, style, name in ((a, "-", "A"), (b, "--", "B")):

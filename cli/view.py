@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int | None:
 
 
 def _fit(recording, args: argparse.Namespace):
-    """The fit command's core call, and the clinical angles of the fitted articulations."""
+    """The fit command's core call, and Plug-in Gait's angles of the fitted tree."""
     from ..core.angles import clinical_angles
     from ..core.fit import fit
 
@@ -62,7 +62,8 @@ def _fit(recording, args: argparse.Namespace):
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     animation = result.animation
-    return animation, clinical_angles(animation.articulations, up=animation.screen[1])
+    return animation, clinical_angles(animation.articulations, up=animation.screen[1],
+                                      positions=animation.positions)
 
 
 def _open(output: Path) -> bool:

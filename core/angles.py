@@ -30,7 +30,13 @@ from numpy.typing import ArrayLike
 from . import quaternion as quat
 from .plugin_gait.model import up_vector
 from .plugin_gait.outputs import LABELS as PIG_LABELS
-from .plugin_gait.tree import joint_angles, joint_articulation, tree_angles
+from .plugin_gait.tree import (
+    joint_angles,
+    joint_articulation,
+    tree_angles,
+    tree_frames,
+    tree_progression,
+)
 from .skeleton import KINDS, NODES, side
 from .vertical import MODEL_UP
 
@@ -158,20 +164,35 @@ def _shoulder(node: str) -> None:
 # --- every joint at once: what a C3D file carries ---------------------------------------------
 
 def clinical_angles(articulations: ArrayLike, up: str = MODEL_UP,
-                    positions: ArrayLike | None = None) -> dict[str, np.ndarray]:
+                    positions: ArrayLike | None = None,
+                    progression: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """``ANGLE_LABELS`` -> (frames, 3) degrees: Plug-in Gait's outputs of the tree.
 
     ``articulations`` (frames, 15, 4) in the lab's axes, upright along ``up``
     (the animation's ``screen[1]``: "+Z", "+Y" ...); ``positions`` (frames,
     15, 3) metres, for the progression frame's walk (without them the
-    pelvis's facing decides it).
+    pelvis's facing decides it); ``progression``: the frame
+    :func:`progression_frame` found on the whole motion, for a block of it.
     """
+    return tree_angles(np.asarray(articulations, dtype=float), _vertical(up),
+                       None if positions is None else np.asarray(positions, dtype=float),
+                       progression)
+
+
+def progression_frame(articulations: ArrayLike, up: str = MODEL_UP,
+                      positions: ArrayLike | None = None) -> np.ndarray:
+    """Plug-in Gait's progression frame (3, 3) of a whole motion (the pelvis, thorax, head
+    and foot progression angles are measured in it)."""
+    frames = tree_frames(np.asarray(articulations, dtype=float))
+    return tree_progression(frames, _vertical(up),
+                            None if positions is None else np.asarray(positions, dtype=float))
+
+
+def _vertical(up: str) -> np.ndarray:
     try:
-        vertical = up_vector(up)
+        return up_vector(up)
     except KeyError:
         raise ValueError(f"not a lab axis: {up!r} (expected +X, -Y, Z ...)") from None
-    return tree_angles(np.asarray(articulations, dtype=float), vertical,
-                       None if positions is None else np.asarray(positions, dtype=float))
 
 
 # --- the limits' decomposition (section 8): swing by plane and elevation, twist -------------

@@ -1,9 +1,12 @@
 """Two C3D files side by side: joint-angle and joint-position differences.
 
-Each file becomes a ``Trial``: its clinical angles (``core/angles.py``) and,
-where it has them, its 15 joint centres. A file that carries all twelve angle
-points (ours with angles, a Plug-in Gait output) is read as it is; any other
-is fitted on the way with the default options. Curves are compared over time
+Each file becomes a ``Trial``: its Plug-in Gait angle outputs and, where it
+has them, its 15 joint centres. A file that carries any angle point under a
+Plug-in Gait label (ours with angles, a Nexus output) is read as it is, and
+holds those outputs only; any other is fitted on the way with the default
+options and holds the tree's outputs (Plug-in Gait's definitions, the tree's
+segments for the markers': ``core/angles.py``). An output one file does not
+hold has no difference: it is shown as such, never as 0. Curves are compared over time
 normalised to 0-100 % of each file (or over the frames both files number
 alike), or per gait cycle between EVENT foot strikes.
 """
@@ -14,17 +17,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .angles import ANGLE_LABELS, ANGLE_SOURCES, anatomy, clinical_angles
+from .angles import ANGLE_LABELS, clinical_angles
 from .c3d import Recording, read_c3d
 from .errors import ArmsAnimationError
 from .marker_sets import joint_centres
+from .plugin_gait.outputs import ABS_ANKLE, OUTPUTS, SIDES
+from .plugin_gait.tree import segment_node
 from .skeleton import INDEX, LABELS, MAIN_CHILD
 from .subject import body_frame
 from .vertical import decide, screen
 
 SAMPLES = 101  # 0, 1, ..., 100 % of a file or a cycle
 SAME_ROOT = 0.1  # m: roots closer than this (median) are one place; trials walk metres apart
-HINGE_LABELS = tuple(label for label in ANGLE_LABELS if anatomy(ANGLE_SOURCES[label][0]).hinge)
 
 
 @dataclass(frozen=True)
@@ -32,7 +36,7 @@ class Trial:
     path: str
     rate: float
     first_frame: int
-    angles: dict[str, np.ndarray]  # ANGLE_LABELS -> (frames, 3) degrees, NaN = missing
+    angles: dict[str, np.ndarray]  # the outputs it holds -> (frames, 3) degrees, NaN = missing
     angles_from: str  # "the file's own angle points" or "fitted (marker set ...)"
     positions: np.ndarray | None  # (frames, 15, 3) metres, NaN = missing; None: not known
     space: tuple[str, str, str] | None  # ("model" | "lab", X_SCREEN, Y_SCREEN) of positions
@@ -51,8 +55,8 @@ def trial(path: str) -> Trial:
         raise ArmsAnimationError(f"{path}: {recording.frames} frame(s); nothing to compare")
     positions = _own_centres(recording)
     own = [label for label in ANGLE_LABELS if _is_angle(recording, label)]
-    if len(own) == len(ANGLE_LABELS):
-        angles = {label: recording.degrees(label) for label in ANGLE_LABELS}
+    if own:
+        angles = {label: recording.degrees(label) for label in own}
         source = "the file's own angle points"
         if positions is None:
             positions = _measured_centres(recording)
@@ -62,7 +66,8 @@ def trial(path: str) -> Trial:
         with np.errstate(invalid="ignore", divide="ignore"):  # gaps are NaN, said in the table
             result = fit(recording)
         animation = result.animation
-        angles = clinical_angles(animation.articulations, up=animation.screen[1])
+        angles = clinical_angles(animation.articulations, up=animation.screen[1],
+                                 positions=animation.positions)
         if animation.valid is not None:
             angles = _masked(angles, np.asarray(animation.valid, dtype=bool))
         source = f"fitted (marker set {result.centres.marker_set})"
@@ -95,12 +100,30 @@ def _measured_centres(recording: Recording) -> np.ndarray | None:
         return None
 
 
+def _segment_nodes() -> dict[str, tuple[str, ...]]:
+    """label -> the tree's nodes whose segments the output measures (not the progression)."""
+    out = {}
+    for side, letter in SIDES:
+        for output in OUTPUTS:
+            out[output.label(letter)] = tuple(segment_node(name, side) for name in
+                                              (output.parent, output.child)
+                                              if name != "progression")
+        out[f"{letter}{ABS_ANKLE}"] = (f"{side}_knee", f"{side}_ankle")
+    return out
+
+
+_SEGMENT_NODES = _segment_nodes()
+
+
 def _masked(angles: dict[str, np.ndarray], valid: np.ndarray) -> dict[str, np.ndarray]:
-    """NaN where a joint's articulation rests on a missing joint centre."""
+    """NaN where an output rests on a segment whose joint centres are missing."""
     out = {}
     for label, values in angles.items():
-        node = ANGLE_SOURCES[label][0]
-        good = valid[:, INDEX[node]] & valid[:, INDEX[MAIN_CHILD[node]]]
+        good = np.ones(len(valid), dtype=bool)
+        for node in _SEGMENT_NODES[label]:
+            good &= valid[:, INDEX[node]]
+            if node in MAIN_CHILD:
+                good &= valid[:, INDEX[MAIN_CHILD[node]]]
         out[label] = np.where(good[:, None], values, np.nan)
     return out
 
@@ -136,8 +159,8 @@ def compare(a: Trial, b: Trial, *, frames_as_is: bool = False, cycles: bool = Fa
     ``{"angles": {label: {"rms_deg": [x, y, z]}}, "positions": {LABEL: {"rmse_mm": e}}, ...}``;
     positions only when both files have joint centres, and ``positions_as``
     says how they were compared (as they stand, or after aligning the root);
-    a hinge's y and z, which do not apply, as 0; ``None`` where no sample is
-    valid in both.
+    the outputs either file holds, ``None`` where no sample is valid in both
+    (an output the other file does not hold among them).
     """
     if frames_as_is:
         first = max(a.first_frame, b.first_frame)
@@ -199,9 +222,17 @@ def _number(value: float) -> float | None:
     return None if not np.isfinite(value) else round(float(value), 6)
 
 
+def held(a: Trial, b: Trial) -> tuple[str, ...]:
+    """The outputs either file holds, in Plug-in Gait's order."""
+    return tuple(label for label in ANGLE_LABELS if label in a.angles or label in b.angles)
+
+
 def _angle_rms(a: Trial, b: Trial, cut_a, cut_b, spans=None) -> dict:
     out = {}
-    for label in ANGLE_LABELS:
+    for label in held(a, b):
+        if label not in a.angles or label not in b.angles:
+            out[label] = {"rms_deg": [None, None, None]}
+            continue
         if spans is None:
             x, y = _on(a.angles[label], cut_a), _on(b.angles[label], cut_b)
         else:
@@ -209,8 +240,6 @@ def _angle_rms(a: Trial, b: Trial, cut_a, cut_b, spans=None) -> dict:
                                                                          strict=True))
         difference = (x - y + 180.0) % 360.0 - 180.0  # 179 and -179 are 2 apart
         rms = _rms(difference)
-        if label in HINGE_LABELS:
-            rms[1:] = 0.0
         out[label] = {"rms_deg": [_number(v) for v in rms]}
     return out
 
@@ -287,7 +316,8 @@ def table(result: dict) -> str:
     """The comparison as text columns: what the command prints."""
     lines = [f"{result['files'][0]}  vs  {result['files'][1]}", result["time"],
              f"angles from: {result['angles_from'][0]} | {result['angles_from'][1]}", "",
-             "joint angle RMS difference (deg)   x (flex)  y (abd)  z (rot)"]
+             "joint angle RMS difference (deg)   x (sag)  y (fro)  z (tra)",
+             "  (-: an output one file does not hold)"]
     for label, value in result["angles"].items():
         lines.append(f"  {label:<32}" + "".join(_cell(v, 9) for v in value["rms_deg"]))
     if "positions" in result:
@@ -308,8 +338,11 @@ def _cell(value: float | None, width: int) -> str:
 
 
 def curves(t: Trial, label: str, frames_as_is: bool) -> tuple[np.ndarray, np.ndarray]:
-    """What a plot draws for one file: x (frame numbers or 0-100 %) and (n, 3) degrees."""
-    values = t.angles[label]
+    """What a plot draws for one file: x (frame numbers or 0-100 %) and (n, 3) degrees (NaN
+    where the file does not hold the output)."""
+    values = t.angles.get(label)
+    if values is None:
+        values = np.full((t.frames, 3), np.nan)
     if frames_as_is:
         return np.arange(t.first_frame, t.first_frame + t.frames), values
     return np.linspace(0.0, 100.0, SAMPLES), resample(values)

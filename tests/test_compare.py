@@ -77,8 +77,21 @@ def test_a_shifted_copy_differs_by_the_shift(tmp_path):
                       a.strikes)
     figures = compare.compare(a, b, frames_as_is=True)
     assert np.allclose(figures["angles"]["LShoulderAngles"]["rms_deg"], [1, 2, 0])
-    assert figures["angles"]["LElbowAngles"]["rms_deg"][1:] == [0, 0]  # a hinge: x only
+    assert np.allclose(figures["angles"]["LElbowAngles"]["rms_deg"], [1, 2, 0])  # no 0 forced
     assert "positions" not in figures  # no joint centres on one side
+
+
+def test_an_output_one_file_does_not_hold_is_shown_as_such_never_as_zero():
+    from arms_animation.core import compare
+
+    a = compare.trial(str(PIG))
+    fewer = {k: v for k, v in a.angles.items() if k != "RKneeAngles"}
+    b = compare.Trial(a.path, a.rate, a.first_frame, fewer, a.angles_from, None, None, a.strikes)
+    figures = compare.compare(a, b, frames_as_is=True)
+    assert figures["angles"]["RKneeAngles"]["rms_deg"] == [None, None, None]
+    assert figures["angles"]["LKneeAngles"]["rms_deg"] == [0, 0, 0]
+    (row,) = [line for line in compare.table(figures).splitlines() if "RKneeAngles" in line]
+    assert row.split()[1:] == ["-", "-", "-"] and "0.00" not in row
 
 
 def test_plots_one_png_per_joint(tmp_path):
@@ -86,7 +99,7 @@ def test_plots_one_png_per_joint(tmp_path):
     result = run("compare", PIG, PIG, "--plot", tmp_path / "plots")
     assert result.returncode == 0, result.stderr
     pngs = sorted(p.name for p in (tmp_path / "plots").iterdir())
-    assert len(pngs) == 12 and "LElbowAngles.png" in pngs
+    assert len(pngs) == 26 and "LElbowAngles.png" in pngs  # Plug-in Gait's 26 outputs
     assert (tmp_path / "plots" / "LElbowAngles.png").read_bytes()[:4] == b"\x89PNG"
 
 

@@ -66,7 +66,8 @@ def fitted_angles(recording: Recording, static: Recording | None, animation: Ani
     def tree() -> dict:
         from ..angles import clinical_angles
 
-        return clinical_angles(animation.articulations, up=animation.screen[1])
+        return clinical_angles(animation.articulations, up=animation.screen[1],
+                               positions=animation.positions)
 
     points, said = angle_points(trial, tree if options.angles else None, options.calibration)
     report = PluginGaitReport(

@@ -3,9 +3,9 @@
 Where the recording's markers give an output, it is Plug-in Gait's, computed
 from them. Where they do not, and the fitted tree has an angle under that
 label, the tree's angle is written instead and its point's DESCRIPTION says
-so ("from the fitted tree"): it follows the tree's own conventions, not
-Plug-in Gait's (``docs/plug-in-gait.md`` says how far apart they are). The
-rest are left out, in one warning.
+so ("from the fitted tree"): Plug-in Gait's definitions and signs, the
+tree's segments standing in for the markers' (``docs/plug-in-gait.md`` says
+how far apart they are). The rest are left out, in one warning.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from .outputs import LABELS
 from .trial import TrialAngles
 
 FROM_MARKERS = "Plug-in Gait, from markers"
-FROM_TREE = "from the fitted tree"  # its conventions, not Plug-in Gait's (32 characters at most)
+FROM_TREE = "from the fitted tree"  # its segments for the markers' (32 characters at most)
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,7 @@ def angle_points(pig: TrialAngles | None,
     warnings = []
     if from_tree:
         warnings.append(f"{len(from_tree)} angle output(s) from the fitted tree, not Plug-in "
-                        f"Gait's markers (its conventions): {', '.join(from_tree)}")
+                        f"Gait's markers (its segments for theirs): {', '.join(from_tree)}")
     if left_out:
         why = pig.left_out if pig is not None else {}
         by_reason: dict[str, list[str]] = {}

@@ -90,15 +90,20 @@ def tree_progression(frames: dict[str, np.ndarray], up: np.ndarray,
 
 
 def tree_angles(articulations: np.ndarray, up: np.ndarray,
-                positions: np.ndarray | None = None) -> dict[str, np.ndarray]:
+                positions: np.ndarray | None = None,
+                progression: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Every Plug-in Gait output the tree gives, label -> ``(frames, 3)`` degrees.
 
     All 26: the tree has each segment the outputs name. ``up``: the lab's
     vertical (a unit vector); ``positions``: the tree's joint centres
-    ``(frames, 15, 3)`` metres, for the progression frame's walk.
+    ``(frames, 15, 3)`` metres, for the progression frame's walk;
+    ``progression``: that frame (3, 3) where it was found on the whole motion
+    (these frames being a block of it).
     """
     frames = tree_frames(articulations)
-    g = tree_progression(frames, np.asarray(up, dtype=float), positions)
+    g = progression
+    if g is None:
+        g = tree_progression(frames, np.asarray(up, dtype=float), positions)
     count = len(frames["back"])
     out: dict[str, np.ndarray] = {}
     with np.errstate(invalid="ignore"):

@@ -19,7 +19,7 @@ def write_animation(path: str | os.PathLike, animation: Animation, *,
                     angles: bool | AnglePoints | None = False) -> None:
     """Write ``animation`` to ``path`` atomically, with angle points (degrees) on request.
 
-    ``angles``: True for the tree's clinical angles (LHipAngles ...); the
+    ``angles``: True for Plug-in Gait's outputs from the tree (LHipAngles ...); the
     ``AnglePoints`` a fit made (Plug-in Gait's from markers, each with its
     DESCRIPTION, and any PROCESSING entries a calibration computed) to write those.
     """
@@ -32,10 +32,13 @@ def write_animation(path: str | os.PathLike, animation: Animation, *,
     if isinstance(angles, AnglePoints):
         values = angles.values if angles.values else None
         descriptions, processing = angles.descriptions, angles.processing
-    elif angles:
+    elif angles:  # Plug-in Gait's outputs, the tree's segments standing in for the markers'
         from ..angles import clinical_angles
+        from ..plugin_gait.points import FROM_TREE
 
-        values = clinical_angles(animation.articulations, up=animation.screen[1])
+        values = clinical_angles(animation.articulations, up=animation.screen[1],
+                                 positions=animation.positions)
+        descriptions = dict.fromkeys(values, FROM_TREE)
     write_c3d(path, points, animation.fps, first_frame=animation.first_frame,
               screen=animation.screen, angles=values, events=animation.events,
               angle_descriptions=descriptions, processing=processing)

@@ -2,8 +2,8 @@
 
 Columns: ``frame`` (the C3D frame number), ``time`` (seconds, frame 1 at 0),
 the joint centres in millimetres in the lab's own axes as ``LABEL_x``,
-``LABEL_y``, ``LABEL_z`` (``LKJC_x`` ...), then the clinical angles in degrees
-as ``NAME_x`` ... (``LKneeAngles_x`` ...). A joint the fit left out of a frame
+``LABEL_y``, ``LABEL_z`` (``LKJC_x`` ...), then Plug-in Gait's angle outputs of
+the tree in degrees as ``NAME_x`` ... (``LKneeAngles_x`` ...). A joint the fit left out of a frame
 is an empty field, which pandas reads as NaN.
 """
 
@@ -14,7 +14,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..angles import clinical_angles
+from ..angles import clinical_angles, progression_frame
 from ..errors import ArmsAnimationError
 from ..pipeline import Animation
 from ..skeleton import LABELS
@@ -41,11 +41,13 @@ def write_csv(path: str | os.PathLike, animation: Animation,
         + [f"{name}_{a}" for name in angle_names for a in "xyz"]
     decimals = [0, 6] + [POSITION_DECIMALS] * (3 * len(labels)) \
         + [ANGLE_DECIMALS] * (3 * len(angle_names))
-    write_blocks(path, _chunks(header, animation, extra, decimals))
+    progression = progression_frame(animation.articulations, animation.screen[1],
+                                    animation.positions)
+    write_blocks(path, _chunks(header, animation, extra, decimals, progression))
     return tuple(warnings)
 
 
-def _chunks(header, animation, extra, decimals):
+def _chunks(header, animation, extra, decimals, progression):
     yield (",".join(header) + "\n").encode("ascii")
     for start in range(0, animation.frames, text.BLOCK):
         stop = min(start + text.BLOCK, animation.frames)
@@ -54,7 +56,8 @@ def _chunks(header, animation, extra, decimals):
             points[~animation.valid[start:stop]] = np.nan
         parts = [points] if extra is None else [points, extra[start:stop]]
         centres = np.concatenate(parts, axis=1).reshape(stop - start, -1) * 1000.0
-        angles = clinical_angles(animation.articulations[start:stop], up=animation.screen[1])
+        angles = clinical_angles(animation.articulations[start:stop], up=animation.screen[1],
+                                 progression=progression)
         number = animation.first_frame + np.arange(start, stop)
         yield text.rows(np.column_stack([number, (number - 1) / animation.fps, centres,
                                          *angles.values()]), decimals, b",")
