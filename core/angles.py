@@ -28,7 +28,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import quaternion as quat
-from .plugin_gait.model import up_vector
 from .plugin_gait.outputs import LABELS as PIG_LABELS
 from .plugin_gait.tree import (
     joint_angles,
@@ -38,7 +37,7 @@ from .plugin_gait.tree import (
     tree_progression,
 )
 from .skeleton import KINDS, NODES, side
-from .vertical import MODEL_UP
+from .vertical import MODEL_UP, axis
 
 X, Y, Z = np.eye(3)
 _ARM_DOWN = tuple(quat.from_axis_angle(X, np.radians(-90.0)))
@@ -189,10 +188,9 @@ def progression_frame(articulations: ArrayLike, up: str = MODEL_UP,
 
 
 def _vertical(up: str) -> np.ndarray:
-    try:
-        return up_vector(up)
-    except KeyError:
-        raise ValueError(f"not a lab axis: {up!r} (expected +X, -Y, Z ...)") from None
+    key = up.strip().upper()
+    index, sign = axis(key if key[:1] in "+-" else "+" + key)  # refuses a bad one, in words
+    return sign * np.eye(3)[index]
 
 
 # --- the limits' decomposition (section 8): swing by plane and elevation, twist -------------
