@@ -55,9 +55,10 @@ RANGES: dict[str, JointRange] = {
     "head": JointRange((-60, 60), planes=(45, 45, 45, 45)),
     "shoulder": JointRange((-80, 100), planes=(180, 180, 30, 50)),
     "elbow": JointRange((-90, 85), hinge=(0, 145), deviation=_HINGE_PLAY),
-    # The wrist itself does not turn about the forearm (pronation and supination are the
-    # forearm's, given at the elbow); +-10 admits the carpus' small passive play: our choice.
-    "wrist": JointRange((-10, 10), planes=(15, 85, 45, 85)),
+    # The tree's forearm does not turn about itself (the elbow is a hinge), so the hand's turn
+    # about it carries the forearm's supination 90 and pronation 85 (Kapandji), measured from
+    # the tree's hand, thumb up: Plug-in Gait's wrist rotation 90 (0 is the palm forward).
+    "wrist": JointRange((-90, 85), planes=(15, 85, 45, 85)),
     "hip": JointRange((-60, 40), planes=(45, 120, 30, 20)),
     "knee": JointRange((-40, 30), hinge=(0, 140), deviation=_HINGE_PLAY),
     "ankle": JointRange((-20, 20), planes=(20, 30, 20, 50)),

@@ -1,4 +1,4 @@
-"""Print the README's table: clinical angles at the paper's figure frames.
+"""Print the README's table: Plug-in Gait's angles of the tree at the paper's figure frames.
 
 Run: ``python scripts/angle_table.py``. The README's table is this script's
 output (a test holds them equal), so the numbers are the code's, not typed.
@@ -20,11 +20,15 @@ def table() -> str:
     for name, frames in FIGURES.items():
         angles = clinical_angles(build(name).articulations)
         for frame in frames:
-            elbows = [f"{angles[label][frame - 1, 0]:.1f}" for label in COLUMNS[:2]]
-            shoulders = ["(" + ", ".join(f"{v:.1f}" for v in angles[label][frame - 1]) + ")"
+            elbows = [_degrees(angles[label][frame - 1, 0]) for label in COLUMNS[:2]]
+            shoulders = ["(" + ", ".join(_degrees(v) for v in angles[label][frame - 1]) + ")"
                          for label in COLUMNS[2:]]
             lines.append(f"| {name} | {frame} | " + " | ".join(elbows + shoulders) + " |")
     return "\n".join(lines)
+
+
+def _degrees(value: float) -> str:
+    return f"{round(float(value), 1) + 0.0:.1f}"  # no "-0.0"
 
 
 if __name__ == "__main__":
