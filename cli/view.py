@@ -55,15 +55,14 @@ def run(args: argparse.Namespace) -> int | None:
 
 def _fit(recording, args: argparse.Namespace):
     """The fit command's core call, and Plug-in Gait's angles of the fitted tree."""
-    from ..core.angles import clinical_angles
+    from ..core.angles import animation_angles
     from ..core.fit import fit
 
     result = fit(recording, options_from(args))
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     animation = result.animation
-    return animation, clinical_angles(animation.articulations, up=animation.screen[1],
-                                      positions=animation.positions)
+    return animation, animation_angles(animation)
 
 
 def _open(output: Path) -> bool:

@@ -23,6 +23,7 @@ position of the tree (arms hanging: the shoulder's articulation turned by
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -30,6 +31,7 @@ from numpy.typing import ArrayLike
 from . import quaternion as quat
 from .plugin_gait.outputs import LABELS as PIG_LABELS
 from .plugin_gait.tree import (
+    MODEL_PROGRESSION,
     joint_angles,
     joint_articulation,
     tree_angles,
@@ -38,6 +40,9 @@ from .plugin_gait.tree import (
 )
 from .skeleton import KINDS, NODES, side
 from .vertical import MODEL_UP, axis
+
+if TYPE_CHECKING:
+    from .pipeline import Animation
 
 X, Y, Z = np.eye(3)
 _ARM_DOWN = tuple(quat.from_axis_angle(X, np.radians(-90.0)))
@@ -185,6 +190,24 @@ def progression_frame(articulations: ArrayLike, up: str = MODEL_UP,
     frames = tree_frames(np.asarray(articulations, dtype=float))
     return tree_progression(frames, _vertical(up),
                             None if positions is None else np.asarray(positions, dtype=float))
+
+
+def animation_progression(animation: Animation) -> np.ndarray:
+    """The progression frame of an animation: the model's own (+Y forward, Z up) for a motion
+    of the model in its own axes; Plug-in Gait's rule for one placed in a lab (a fit, a
+    fitted file read back), found on its whole length."""
+    if animation.root is None and _vertical(animation.screen[1])[2] == 1.0:
+        return MODEL_PROGRESSION
+    return progression_frame(animation.articulations, animation.screen[1], animation.positions)
+
+
+def animation_angles(animation: Animation, frames: slice = slice(None),
+                     progression: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """``clinical_angles`` of an animation (of ``frames`` of it; ``progression``: its frame,
+    where the caller already has it)."""
+    g = animation_progression(animation) if progression is None else progression
+    return clinical_angles(animation.articulations[frames], up=animation.screen[1],
+                           progression=g)
 
 
 def _vertical(up: str) -> np.ndarray:

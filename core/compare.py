@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .angles import ANGLE_LABELS, clinical_angles
+from .angles import ANGLE_LABELS, animation_angles
 from .c3d import Recording, read_c3d
 from .errors import ArmsAnimationError
 from .marker_sets import joint_centres
@@ -66,8 +66,7 @@ def trial(path: str) -> Trial:
         with np.errstate(invalid="ignore", divide="ignore"):  # gaps are NaN, said in the table
             result = fit(recording)
         animation = result.animation
-        angles = clinical_angles(animation.articulations, up=animation.screen[1],
-                                 positions=animation.positions)
+        angles = animation_angles(animation)
         if animation.valid is not None:
             angles = _masked(angles, np.asarray(animation.valid, dtype=bool))
         source = f"fitted (marker set {result.centres.marker_set})"

@@ -11,14 +11,14 @@ COLUMNS = ("LElbowAngles", "RElbowAngles", "LShoulderAngles", "RShoulderAngles")
 
 
 def table() -> str:
-    from arms_animation.core.angles import clinical_angles
+    from arms_animation.core.angles import animation_angles
     from arms_animation.core.pipeline import build
 
     lines = ["| motion | frame | left elbow flexion | right elbow flexion "
              "| left shoulder (flexion, abduction, rotation) | right shoulder (the same) |",
              "|---|---|---|---|---|---|"]
     for name, frames in FIGURES.items():
-        angles = clinical_angles(build(name).articulations)
+        angles = animation_angles(build(name))
         for frame in frames:
             elbows = [_degrees(angles[label][frame - 1, 0]) for label in COLUMNS[:2]]
             shoulders = ["(" + ", ".join(_degrees(v) for v in angles[label][frame - 1]) + ")"

@@ -285,9 +285,10 @@ def test_anatomical_keys_come_back_in_the_angles_at_their_key_frames(tmp_path):
     from arms_animation.core.c3d import read_c3d
 
     keys = {  # joint: (label, [(frame, flexion, abduction, rotation)])
-        "right_shoulder": ("RShoulderAngles", [(1, 30, 40, -20), (20, 100, 80, 50)]),
-        "left_shoulder": ("LShoulderAngles", [(5, -30, 10, 60), (15, 120, -20, 0)]),
-        "right_hip": ("RHipAngles", [(1, 20, 10, 5), (20, -10, 30, -30)]),
+        # Plug-in Gait's shoulder has flexion in the middle of its X-Y-Z: within 90 it comes back
+        "right_shoulder": ("RShoulderAngles", [(1, 30, 40, -20), (20, 70, 40, 20)]),
+        "left_shoulder": ("LShoulderAngles", [(5, -30, 10, 60), (15, 85, -20, 0)]),
+        "right_hip": ("RHipAngles", [(1, 20, 10, 5), (20, -10, -30, -30)]),  # y: adduction +
         "left_knee": ("LKneeAngles", [(1, 10, 0, 0), (20, 120, 0, 0)]),
         "right_elbow": ("RElbowAngles", [(3, 45, 0, 0), (18, 140, 0, 0)]),
         "neck": ("RSpineAngles", [(1, 20, -15, 30), (20, -10, 10, -20)]),

@@ -97,16 +97,17 @@ def test_a_subject_file_is_a_source_and_the_report_says_so(tmp_path):
     assert worst_against(MOTION, angles_in(out)[0]) < 0.001
 
 
-def test_markers_that_allow_only_some_outputs_leave_the_others_out_with_one_warning(tmp_path,
-                                                                                    capsys):
+def test_markers_that_allow_no_output_leave_all_26_to_the_tree_with_one_warning(tmp_path,
+                                                                                capsys):
     out = tmp_path / "g.c3d"
     assert main(["fit", str(SAMPLES / "Gait.c3d"), "-o", str(out), "--angles"]) == 0
     err = capsys.readouterr().err
-    [left_out] = [line for line in err.splitlines() if "left out:" in line and "angle" in line]
-    assert "LAnkleAngles" in left_out and "LHeadAngles" in left_out
+    [from_tree] = [line for line in err.splitlines() if "from the fitted tree" in line]
+    assert "LAnkleAngles" in from_tree and "LHeadAngles" in from_tree
+    assert not [line for line in err.splitlines() if "left out:" in line and "angle" in line]
     values, descriptions, _ = angles_in(out)
-    assert descriptions["LKneeAngles"] == "from the fitted tree"
-    assert "LAnkleAngles" not in values
+    assert len(values) == 26 and set(descriptions.values()) == {"from the fitted tree"}
+    assert np.isfinite(values["LKneeAngles"]).any()
 
 
 @pytest.mark.parametrize("recording, extra, words", [

@@ -64,10 +64,9 @@ def fitted_angles(recording: Recording, static: Recording | None, animation: Ani
         explicit=_explicit(options), subject_file=subject, static=static,
         calibration=options.calibration, foot_flat=options.foot_flat, up=animation.screen[1]))
     def tree() -> dict:
-        from ..angles import clinical_angles
+        from ..angles import animation_angles
 
-        return clinical_angles(animation.articulations, up=animation.screen[1],
-                               positions=animation.positions)
+        return animation_angles(animation)
 
     points, said = angle_points(trial, tree if options.angles else None, options.calibration)
     report = PluginGaitReport(

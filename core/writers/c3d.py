@@ -33,11 +33,10 @@ def write_animation(path: str | os.PathLike, animation: Animation, *,
         values = angles.values if angles.values else None
         descriptions, processing = angles.descriptions, angles.processing
     elif angles:  # Plug-in Gait's outputs, the tree's segments standing in for the markers'
-        from ..angles import clinical_angles
+        from ..angles import animation_angles
         from ..plugin_gait.points import FROM_TREE
 
-        values = clinical_angles(animation.articulations, up=animation.screen[1],
-                                 positions=animation.positions)
+        values = animation_angles(animation)
         descriptions = dict.fromkeys(values, FROM_TREE)
     write_c3d(path, points, animation.fps, first_frame=animation.first_frame,
               screen=animation.screen, angles=values, events=animation.events,

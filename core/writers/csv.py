@@ -14,7 +14,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..angles import clinical_angles, progression_frame
+from ..angles import animation_angles, animation_progression
 from ..errors import ArmsAnimationError
 from ..pipeline import Animation
 from ..skeleton import LABELS
@@ -36,13 +36,12 @@ def write_csv(path: str | os.PathLike, animation: Animation,
     names, extra, warning = extra_markers(markers, taken=LABELS)
     warnings += [warning] if warning else []
     labels += names
-    angle_names = list(clinical_angles(animation.articulations[:1], up=animation.screen[1]))
+    progression = animation_progression(animation)
+    angle_names = list(animation_angles(animation, slice(0, 1), progression))
     header = ["frame", "time"] + [f"{label}_{a}" for label in labels for a in "xyz"] \
         + [f"{name}_{a}" for name in angle_names for a in "xyz"]
     decimals = [0, 6] + [POSITION_DECIMALS] * (3 * len(labels)) \
         + [ANGLE_DECIMALS] * (3 * len(angle_names))
-    progression = progression_frame(animation.articulations, animation.screen[1],
-                                    animation.positions)
     write_blocks(path, _chunks(header, animation, extra, decimals, progression))
     return tuple(warnings)
 
@@ -56,8 +55,7 @@ def _chunks(header, animation, extra, decimals, progression):
             points[~animation.valid[start:stop]] = np.nan
         parts = [points] if extra is None else [points, extra[start:stop]]
         centres = np.concatenate(parts, axis=1).reshape(stop - start, -1) * 1000.0
-        angles = clinical_angles(animation.articulations[start:stop], up=animation.screen[1],
-                                 progression=progression)
+        angles = animation_angles(animation, slice(start, stop), progression)
         number = animation.first_frame + np.arange(start, stop)
         yield text.rows(np.column_stack([number, (number - 1) / animation.fps, centres,
                                          *angles.values()]), decimals, b",")
