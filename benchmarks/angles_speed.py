@@ -1,4 +1,4 @@
-"""Clinical angles of a whole motion, against evaluating its positions in the same run.
+"""Plug-in Gait's angles of the tree for a whole motion, against its positions in the same run.
 
 Run: ``python benchmarks/angles_speed.py``. Prints the time per frame of both
 and their ratio; no asserts.
