@@ -19,8 +19,9 @@ def add(commands) -> None:
                    help="limit out-of-range keys to the anatomical range, with a warning, "
                    "instead of refusing them")
     p.add_argument("--angles", action="store_true",
-                   help="also write the clinical joint angles (LHipAngles ... RPelvisAngles, "
-                   "degrees, as Plug-in Gait names them) after the 15 joint centres")
+                   help="also write Plug-in Gait's 26 angle outputs of the tree (LPelvisAngles ... "
+                   "RAbsAnkleAngle, degrees, its definitions and signs) after the 15 joint "
+                   "centres")
     p.set_defaults(run=run)
 
 

@@ -54,6 +54,9 @@ ANGLE_LABELS: tuple[str, ...] = PIG_LABELS
 CARDAN = ("flexion", "abduction", "rotation")
 GLOBE = ("plane", "elevation", "rotation")
 HINGE = ("flexion",)
+# Plug-in Gait's hip y is adduction (+): a hip key gives it as ``adduction``, or as
+# ``abduction``, its negative, so that either word moves the thigh the way it says.
+ADDUCTION = "adduction"
 
 
 @dataclass(frozen=True)
@@ -95,6 +98,8 @@ def components(node: str) -> tuple[str, ...]:
     angles."""
     if anatomy(node).hinge:
         return HINGE
+    if node.endswith("hip"):
+        return CARDAN[:2] + (ADDUCTION,) + CARDAN[2:]
     return CARDAN + GLOBE[:2] if node.endswith("shoulder") else CARDAN
 
 

@@ -2,8 +2,9 @@
 
 A motion file names key frames per joint; between keys the articulation is
 the SLERP of the two keys. A key gives its pose as clinical angles
-(``flexion``, ``abduction``, ``rotation``; a shoulder also ``plane``,
-``elevation``, ``rotation``: docs/model.md, joint angles), as an axis and an angle, or
+(``flexion``, ``abduction``, ``rotation``: the x, y, z of the Plug-in Gait
+output its joint decides; a shoulder also ``plane``, ``elevation``,
+``rotation``: docs/model.md, joint angles), as an axis and an angle, or
 as a quaternion. The paper's two animations ship as motion files
 (``motions/``) and load through this same code as a user's own file.
 """
@@ -31,7 +32,7 @@ _TOP_KEYS = {"name", "fps", "frames", "stature", "joints", "description",
 _JOINT_KEYS = {"keys", "ease"}
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
 _ROTATION_FIELDS = ("axis", "angle", "quaternion")
-_ANATOMICAL_FIELDS = angles.CARDAN + angles.GLOBE[:2]
+_ANATOMICAL_FIELDS = angles.CARDAN + (angles.ADDUCTION,) + angles.GLOBE[:2]
 MAX_FRAMES = 1_000_000  # 5.5 hours at 50 Hz, under 1 GB in memory; guards against a typo
 
 
@@ -378,7 +379,14 @@ def _anatomical(joint: str, key: dict, named: list[str], allowed: tuple[str, ...
                                      "are globe angles: give one set")
         triple = [values.get(name, 0.0) for name in angles.GLOBE]
         return angles.from_globe(joint, triple), list(values.values())
-    triple = [values.get(name, 0.0) for name in angles.CARDAN]
+    if angles.ADDUCTION in values:  # a hip: Plug-in Gait's y itself; abduction is its negative
+        if "abduction" in values:
+            raise ArmsAnimationError(f"{at}: abduction and adduction are one angle of opposite "
+                                     "sign: give one")
+        values_y = values[angles.ADDUCTION]
+    else:
+        values_y = values.get("abduction", 0.0) * (-1.0 if joint.endswith("hip") else 1.0)
+    triple = [values.get("flexion", 0.0), values_y, values.get("rotation", 0.0)]
     return angles.articulation(joint, triple), list(values.values())
 
 

@@ -288,7 +288,7 @@ def test_anatomical_keys_come_back_in_the_angles_at_their_key_frames(tmp_path):
         # Plug-in Gait's shoulder has flexion in the middle of its X-Y-Z: within 90 it comes back
         "right_shoulder": ("RShoulderAngles", [(1, 30, 40, -20), (20, 70, 40, 20)]),
         "left_shoulder": ("LShoulderAngles", [(5, -30, 10, 60), (15, 85, -20, 0)]),
-        "right_hip": ("RHipAngles", [(1, 20, 10, 5), (20, -10, -30, -30)]),  # y: adduction +
+        "right_hip": ("RHipAngles", [(1, 20, 10, 5), (20, -10, -30, -30)]),  # y: adduction
         "left_knee": ("LKneeAngles", [(1, 10, 0, 0), (20, 120, 0, 0)]),
         "right_elbow": ("RElbowAngles", [(3, 45, 0, 0), (18, 140, 0, 0)]),
         "neck": ("RSpineAngles", [(1, 20, -15, 30), (20, -10, 10, -20)]),
@@ -297,7 +297,8 @@ def test_anatomical_keys_come_back_in_the_angles_at_their_key_frames(tmp_path):
     text = "fps = 25\nframes = 20\n"
     for joint, (_, rows) in keys.items():
         hinge = joint.endswith(("elbow", "knee"))
-        cells = [f"{{ frame = {f}, flexion = {x}" + ("" if hinge else f", abduction = {y}, "
+        y_name = "adduction" if joint.endswith("hip") else "abduction"  # Plug-in Gait's y
+        cells = [f"{{ frame = {f}, flexion = {x}" + ("" if hinge else f", {y_name} = {y}, "
                                                           f"rotation = {z}") + " }"
                  for f, x, y, z in rows]
         text += f"[joints.{joint}]\nkeys = [{', '.join(cells)}]\n"

@@ -202,6 +202,27 @@ def clinical(m, label):
     return clinical_angles(motion.articulations(m)[0])[label]
 
 
+def test_a_hip_key_takes_adduction_as_plug_in_gait_reads_it_or_abduction_its_negative():
+    m = parse("""
+        [joints.left_hip]
+        keys = [{ frame = 1, adduction = 20 }, { frame = 11, abduction = 20 }]
+    """)
+    hip = clinical(m, "LHipAngles")
+    assert np.allclose(hip[[0, 10]], [[0, 20, 0], [0, -20, 0]], atol=1e-9)
+    knee_x = pipeline.build(m).positions[[0, 10], skeleton.INDEX["left_knee"], 0]
+    assert knee_x[0] > knee_x[1]  # adducted toward the midline (+X), then abducted out (-X)
+    with pytest.raises(ArmsAnimationError, match="abduction and adduction"):
+        parse("""
+            [joints.left_hip]
+            keys = [{ frame = 1, adduction = 20, abduction = 5 }]
+        """)
+    with pytest.raises(ArmsAnimationError, match="right_shoulder has no adduction"):
+        parse("""
+            [joints.right_shoulder]
+            keys = [{ frame = 1, adduction = 20 }]
+        """)
+
+
 def test_anatomical_keys_any_subset_missing_components_zero():
     m = parse("""
         [joints.right_shoulder]
