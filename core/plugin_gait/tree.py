@@ -66,8 +66,27 @@ def tree_frames(articulations: np.ndarray) -> dict[str, np.ndarray]:
     articulations = np.asarray(articulations, dtype=float)
     with np.errstate(invalid="ignore"):
         _, turns = evaluate(articulations, np.zeros((len(NODES), 3)))
-        matrices = quat.to_matrix(turns)
-    return {node: matrices[:, INDEX[node]] @ AXES[node] for node in NODES}
+        return {node: _frame_of(turns[:, INDEX[node]], AXES[node]) for node in NODES}
+
+
+def _frame_of(q: np.ndarray, axes: np.ndarray) -> np.ndarray:
+    """``to_matrix(q) @ axes`` for unit quaternions (frames, 4) and a signed permutation
+    ``axes``: each of its columns is one rotated model axis, built alone (a batched
+    product of 3x3 matrices costs several times more)."""
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    out = np.empty(q.shape[:-1] + (3, 3))
+    for j in range(3):
+        k = int(np.argmax(np.abs(axes[:, j])))
+        s = axes[k, j]
+        if k == 0:
+            column = (1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y))
+        elif k == 1:
+            column = (2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x))
+        else:
+            column = (2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y))
+        for i in range(3):
+            np.multiply(column[i], s, out=out[..., i, j])
+    return out
 
 
 def tree_progression(frames: dict[str, np.ndarray], up: np.ndarray,
