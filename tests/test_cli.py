@@ -277,6 +277,8 @@ def test_generate_angles_writes_the_twelve_angle_points_after_the_centres(tmp_pa
 
     assert labels == list(LABELS) + list(ANGLE_LABELS)
     assert [a.strip() for a in point["ANGLES"]["value"]] == list(ANGLE_LABELS)
+    described = [d.strip() for d in point["DESCRIPTIONS"]["value"]][len(LABELS):]
+    assert described == ["from the fitted tree"] * len(ANGLE_LABELS)  # Plug-in Gait's, the tree's
     elbow = c3d["data"]["points"][:3, labels.index("LElbowAngles")]  # (xyz, frames)
     assert np.allclose(elbow[0, [0, 62, 124]], [0, 135, 0], atol=0.01)
 
