@@ -62,14 +62,22 @@ def trial(path: str) -> Trial:
             positions = _measured_centres(recording)
     else:
         from .fit import fit  # the heavy path, only for a recording without our angles
+        from .fit_options import FitOptions
 
         with np.errstate(invalid="ignore", divide="ignore"):  # gaps are NaN, said in the table
-            result = fit(recording)
+            # with the angles: Plug-in Gait's from its markers where the file has them,
+            # the tree's for the rest, as fit --angles writes them
+            result = fit(recording, FitOptions(angles=True))
         animation = result.animation
-        angles = animation_angles(animation)
+        points = result.angles
+        angles = dict(points.values) if points is not None and points.values \
+            else animation_angles(animation)
         if animation.valid is not None:
             angles = _masked(angles, np.asarray(animation.valid, dtype=bool))
-        source = f"fitted (marker set {result.centres.marker_set})"
+        pig = result.report.plugin_gait
+        marked = len(pig.from_markers) if pig is not None else 0
+        source = f"fitted (marker set {result.centres.marker_set}" + (
+            f"; {marked} Plug-in Gait outputs from its markers)" if marked else ")")
         if positions is None:
             positions = np.asarray(result.centres.positions, dtype=float)
     space = None
