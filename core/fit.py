@@ -88,7 +88,9 @@ def fit(source: str | os.PathLike | Recording, options: FitOptions | None = None
     del recording, static
     result = fit_centres(centres, rate, first_frame=first_frame, screen=screen, name=name,
                          static=static_centres, options=options)
-    result = replace(result, animation=replace(result.animation, events=events))
+    source_file = os.fspath(source) if isinstance(source, str | os.PathLike) else None
+    result = replace(result, animation=replace(result.animation, events=events,
+                                               source=source_file))
     result = _turn_leaves(result, *leaves)
     if markers is not None:
         from .plugin_gait.fit_angles import fitted_angles

@@ -33,6 +33,7 @@ class Animation:
     first_frame: int = 1  # the number of the first frame in a C3D file
     screen: tuple[str, str] = MODEL_SCREEN  # POINT:X_SCREEN, Y_SCREEN: the lab's vertical second
     events: tuple[tuple[str, str, float], ...] = ()  # (context, label, seconds): foot strikes ...
+    source: str | None = None  # the recording's file, where a fit read one: its C3D keeps it
 
     @property
     def frames(self) -> int:

@@ -31,27 +31,39 @@ def validity(word: np.ndarray, is_float: bool) -> np.ndarray:
     return low.astype(np.int32).astype(np.int16)  # integer casts wrap: the low 16 bits
 
 
+def raw_frames(s: C3DStructure, start: int, stop: int) -> np.ndarray:
+    """Frames ``start`` to ``stop`` (0-based) as stored: (frames, values per frame), float32
+    for a float file, int16 for an integer one (DEC floats decoded)."""
+    n = stop - start
+    fh, _ = open_regular(s.path)
+    with fh:
+        fh.seek(s.data_start + start * s.frame_bytes)
+        buf = fh.read(n * s.frame_bytes)
+    return _decode(s, buf, start, n)
+
+
+def _decode(s: C3DStructure, buf: bytes, start: int, n: int) -> np.ndarray:
+    if len(buf) != n * s.frame_bytes:
+        raise ArmsAnimationError(f"{s.path}: the file ended inside frame "
+                                 f"{start + len(buf) // s.frame_bytes + 1} while "
+                                 "being read (was it changed meanwhile?)")
+    if s.is_float and s.processor == DEC:
+        values = decode_floats(np.frombuffer(buf, dtype=np.uint8), DEC)
+    else:
+        order = ">" if s.processor == MIPS else "<"
+        values = np.frombuffer(buf, dtype=np.dtype(order + ("f4" if s.is_float else "i2")))
+    return values.reshape(n, 4 * s.point_count + s.analog_values)
+
+
 def _chunks(s: C3DStructure):
     """(first frame index, (frames, values per frame) array) over the data section."""
-    per_frame = 4 * s.point_count + s.analog_values
-    order = ">" if s.processor == MIPS else "<"
-    dtype = np.dtype(order + ("f4" if s.is_float else "i2"))
     step = max(1, CHUNK_BYTES // max(s.frame_bytes, 1))
     fh, _ = open_regular(s.path)
     with fh:
         fh.seek(s.data_start)
         for start in range(0, s.frame_count, step):
             n = min(step, s.frame_count - start)
-            buf = fh.read(n * s.frame_bytes)
-            if len(buf) != n * s.frame_bytes:
-                raise ArmsAnimationError(f"{s.path}: the file ended inside frame "
-                                         f"{start + len(buf) // s.frame_bytes + 1} while "
-                                         "being read (was it changed meanwhile?)")
-            if s.is_float and s.processor == DEC:
-                values = decode_floats(np.frombuffer(buf, dtype=np.uint8), DEC)
-            else:
-                values = np.frombuffer(buf, dtype=dtype)
-            yield start, values.reshape(n, per_frame)
+            yield start, _decode(s, fh.read(n * s.frame_bytes), start, n)
 
 
 def _analog_scaling(s: C3DStructure, channels: int, warnings: list[str]):

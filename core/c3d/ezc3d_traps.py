@@ -50,15 +50,19 @@ _TEXT = -1
 def sections(tmp: str, *, labels: Sequence[str], descriptions: Sequence[str], fps: float,
              frames: int, first_frame: int, screen: tuple[str, str],
              angles: Sequence[str], events: Sequence[tuple[str, str, float]] = (),
-             processing: Mapping[str, float] | None = None) -> bytes:
+             processing: Mapping[str, float] | None = None, carried=None) -> bytes:
     """Header and parameter section for ``frames`` float frames, whole 512-byte blocks.
 
     ezc3d writes a one-frame file to ``tmp`` (scratch; the caller overwrites it);
     the bytes before its data block come back fixed for the real frame count.
     The data block is to follow at once: ``len(result)`` is its byte offset.
+    ``carried`` (a :class:`.carried.Carried`): its points' type lists and units, its
+    analog channels and their ANALOG and FORCE_PLATFORM records.
     """
     c = _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, events,
                    processing)
+    if carried is not None:
+        _lend(c, carried, angles)
     try:
         c.write(tmp)
     except Exception as exc:  # ezc3d raises assorted C++-derived errors
@@ -110,6 +114,54 @@ def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, e
     put("TRIAL", "ACTUAL_START_FIELD", _INT, np.array(_words(first_frame)))
     put("TRIAL", "ACTUAL_END_FIELD", _INT, np.array(_words(first_frame)))  # one frame
     return c
+
+
+_TYPE_LISTS = {"angle": "ANGLES", "force": "FORCES", "moment": "MOMENTS", "power": "POWERS",
+               "scalar": "SCALARS", "reaction": "REACTIONS"}
+_UNIT_NAMES = {"force": "FORCE_UNITS", "moment": "MOMENT_UNITS", "power": "POWER_UNITS",
+               "scalar": "SCALAR_UNITS", "reaction": "REACTION_UNITS"}
+
+
+def _lend(c, carried, angles: Sequence[str]) -> None:
+    """The carried points in POINT's type lists; the analog block, ANALOG and FORCE_PLATFORM."""
+    par = c["parameters"]
+    for kind, name in _TYPE_LISTS.items():
+        listed = [lab for lab, k in zip(carried.labels, carried.kinds, strict=True) if k == kind]
+        if kind == "angle" and listed:
+            _set(par, "POINT", "ANGLES", _TEXT, list(angles) + listed)
+            _set(par, "POINT", "ANGLE_UNITS", _TEXT, ["deg"])
+        elif listed:
+            _set(par, "POINT", name, _TEXT, listed)
+    for kind, unit in carried.units:
+        if kind in _UNIT_NAMES:
+            _set(par, "POINT", _UNIT_NAMES[kind], _TEXT, [unit or " "])
+    channels = carried.analog_channels
+    if not channels:
+        return
+    c["data"]["analogs"] = np.zeros((1, channels, carried.analog_samples))
+    rate = carried.structure.get("ANALOG", "RATE")
+    given = float(rate.numbers()[0]) if rate is not None and rate.type != _TEXT \
+        and rate.data else 0.0
+    par["ANALOG"]["RATE"]["value"] = np.array(
+        [given if math.isfinite(given) and given > 0
+         else carried.structure.rate * carried.analog_samples])
+    for group, name, kind, value in carried.parameters():
+        if (group, name) == ("ANALOG", "BITS") and not _bits(value):
+            continue  # BTK warns on any other: ours (16) stands
+        if (group, name) == ("ANALOG", "RATE"):
+            continue
+        _set(par, group, name, kind, value)
+
+
+def _bits(value) -> bool:
+    values = np.asarray(value).ravel()
+    return values.size == 1 and int(values[0]) in (8, 10, 12, 14, 16)
+
+
+def _set(par, group: str, name: str, kind: int, value) -> None:
+    if group not in par:
+        par[group] = {"__METADATA__": {"DESCRIPTION": "", "IS_LOCKED": False}}
+    par[group][name] = {"type": kind, "description": "", "is_locked": False, "value": value}
 
 
 def padding(end: int, frames: int, first_frame: int) -> bytes:

@@ -34,6 +34,7 @@ from ..errors import ArmsAnimationError
 from ..paths import check_output_path, file_mode
 from ..skeleton import DESCRIPTIONS, LABELS
 from ..vertical import AXES, MODEL_SCREEN
+from .carried import Carried
 from .ezc3d_traps import HEADER_FRAME_LIMIT, padding, sections
 from .format import BLOCK, inspect_c3d
 
@@ -44,6 +45,7 @@ MAX_FRAMES = 2**24  # POINT:LONG_FRAMES is a 32-bit float: exact up to here
 MAX_POINTS = 32767  # POINT:USED is a signed 16-bit number
 MAX_ANGLES = 255  # POINT:ANGLES holds one dimension of at most 255 names
 _CHUNK = 1 << 16  # frames converted at a time: bounded memory, still vectorised
+_CHUNK_BYTES = 1 << 24  # and at most this many bytes of them (a recording's analog is wide)
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
@@ -53,7 +55,8 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
               angles: Mapping[str, np.ndarray] | None = None,
               events: Sequence[tuple[str, str, float]] = (),
               angle_descriptions: Mapping[str, str] | None = None,
-              processing: Mapping[str, float] | None = None) -> None:
+              processing: Mapping[str, float] | None = None,
+              carried: Carried | None = None) -> None:
     """Write ``positions`` (frames, points, 3) in metres, NaN = invalid, as a C3D in mm.
 
     ``angles`` (label -> (frames, 3) degrees, NaN = invalid) follow the positions
@@ -66,6 +69,9 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
     ``angle_descriptions``: label -> the angle point's DESCRIPTION (where it
     came from); ``processing``: name -> number for the PROCESSING group, where
     Vicon keeps a subject's measurements (a calibration's static offsets).
+    ``carried``: another file's points (after ours and the angles) and analog
+    channels, with its ANALOG and FORCE_PLATFORM records, read from it a block
+    of frames at a time; its frames must be these (:mod:`.carried`).
 
     An invalid sample (any NaN coordinate) is stored as 0, 0, 0 with residual -1,
     the C3D convention every reader honours; valid samples get residual 0.
@@ -81,7 +87,8 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
     labels = _strings("labels", labels, MAX_LABEL, pos.shape[1])
     descriptions = _strings("descriptions", descriptions, MAX_DESCRIPTION, pos.shape[1])
     angle_labels, angle_values = _angles(angles, frames)
-    _unique(labels + angle_labels)
+    lent = _carried(carried, frames, fps, first_frame)
+    _unique(labels + angle_labels + lent)
     events = _events(events)
     said = angle_descriptions or {}
     angle_texts = [str(said.get(lab, "")) for lab in angle_labels]
@@ -96,15 +103,18 @@ def write_c3d(path: str | os.PathLike, positions: np.ndarray, fps: float,
         raise ArmsAnimationError(f"{target}: cannot create a file in {folder} "
                                  f"({exc.strerror or exc})") from None
     try:
-        head = _sections(tmp, target, labels=labels + angle_labels,
-                         descriptions=descriptions + angle_texts, fps=fps,
+        head = _sections(tmp, target, labels=labels + angle_labels + lent,
+                         descriptions=descriptions + angle_texts
+                         + list(carried.descriptions if carried is not None else ()), fps=fps,
                          frames=frames, first_frame=first_frame, screen=screen,
-                         angles=angle_labels, events=events, processing=processing)
+                         angles=angle_labels, events=events, processing=processing,
+                         carried=carried)
         with open(tmp, "wb") as fh:
             fh.write(head)
-            _write_frames(fh, pos, angle_values)
+            _write_frames(fh, pos, angle_values, carried)
             fh.write(padding(fh.tell(), frames, first_frame))
-        _verify(tmp, target, frames, len(labels) + len(angle_labels), fps, first_frame)
+        _verify(tmp, target, frames, len(labels) + len(angle_labels) + len(lent), fps,
+                first_frame, carried.analog_values if carried is not None else 0)
         os.chmod(tmp, file_mode())  # mkstemp makes 0600; a C3D is an ordinary file
         os.replace(tmp, target)
     except OSError as exc:
@@ -122,15 +132,27 @@ def _sections(tmp: str, target: str, **kwargs) -> bytes:
         raise ArmsAnimationError(f"{target}: {exc}; nothing was written") from None
 
 
-def _write_frames(fh, pos: np.ndarray, angles: list[np.ndarray]) -> None:
-    """The data block: per frame and point x, y, z and residual as little-endian floats."""
+def _write_frames(fh, pos: np.ndarray, angles: list[np.ndarray],
+                  carried: Carried | None = None) -> None:
+    """The data block: per frame and point x, y, z and residual as little-endian floats,
+    then the carried points and analog values; a bounded number of bytes at a time."""
     frames, points = pos.shape[0], pos.shape[1]
-    for start in range(0, frames, _CHUNK):
-        stop = min(start + _CHUNK, frames)
-        block = np.empty((stop - start, points + len(angles), 4), dtype="<f4")
-        _fill(block[:, :points], pos[start:stop], 1000.0)  # metres -> mm
+    ours = points + len(angles)
+    lent = len(carried.labels) if carried is not None else 0
+    analog = carried.analog_values if carried is not None else 0
+    width = 4 * (ours + lent) + analog
+    step = max(1, min(_CHUNK, _CHUNK_BYTES // (4 * width)))
+    for start in range(0, frames, step):
+        stop = min(start + step, frames)
+        block = np.empty((stop - start, width), dtype="<f4")
+        mine = block[:, : 4 * ours].reshape(stop - start, ours, 4)
+        _fill(mine[:, :points], pos[start:stop], 1000.0)  # metres -> mm
         for k, values in enumerate(angles):
-            _fill(block[:, points + k], values[start:stop], 1.0)
+            _fill(mine[:, points + k], values[start:stop], 1.0)
+        if carried is not None:
+            theirs, samples = carried.frames(start, stop)
+            block[:, 4 * ours : 4 * (ours + lent)] = theirs.reshape(stop - start, 4 * lent)
+            block[:, 4 * (ours + lent):] = samples
         fh.write(block.data)
 
 
@@ -142,7 +164,7 @@ def _fill(out: np.ndarray, values: np.ndarray, scale: float) -> None:
 
 
 def _verify(tmp: str, target: str, frames: int, points: int, fps: float,
-            first_frame: int) -> None:
+            first_frame: int, analog: int = 0) -> None:
     """Our reader's reading of the header and parameters: every frame there, no warning."""
     try:
         s = inspect_c3d(tmp)
@@ -154,7 +176,8 @@ def _verify(tmp: str, target: str, frames: int, points: int, fps: float,
     size = s.data_start + frames * s.frame_bytes
     if s.frame_count != frames or s.point_count != points \
             or s.size not in (size, size + (-size % BLOCK)) \
-            or not math.isclose(s.rate, fps, rel_tol=1e-6) or s.first_frame != first_frame:
+            or not math.isclose(s.rate, fps, rel_tol=1e-6) or s.first_frame != first_frame \
+            or s.analog_values != analog:
         raise ArmsAnimationError(
             f"{target}: written file does not read back whole ({s.frame_count} of {frames} "
             f"frames, {s.point_count} of {points} points); nothing was written")
@@ -292,6 +315,21 @@ def _processing(values) -> dict[str, float]:
             raise ArmsAnimationError(f"PROCESSING:{name} = {value!r} is not a finite number")
         checked[name] = float(value)
     return checked
+
+
+def _carried(carried, frames: int, fps: float, first_frame: int) -> list[str]:
+    """The carried points' labels, checked as the recording's: printable, at most 32."""
+    if carried is None:
+        return []
+    if not isinstance(carried, Carried):
+        raise ArmsAnimationError("carried must be a Carried (another file's points)")
+    carried.check(frames, fps, first_frame)
+    for label, text in zip(carried.labels, carried.descriptions, strict=True):
+        _string("label", label, MAX_ANGLE_LABEL)
+        _string("description", text, MAX_DESCRIPTION)
+    for label in carried.analog_labels + carried.analog_units:
+        _string("analog label or unit", label, MAX_DESCRIPTION)
+    return list(carried.labels)
 
 
 def _angles(angles, frames: int) -> tuple[list[str], list[np.ndarray]]:
