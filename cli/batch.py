@@ -16,6 +16,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -24,6 +25,7 @@ from ..core.paths import check_output_dir, make_output_dir, write_atomic
 
 if TYPE_CHECKING:  # loaded by a batch that runs: other commands start without them
     from ..core.fit_options import FitOptions
+    from ..core.writers.kept_recording import KeepOptions
 
 COLUMNS = ("file", "status", "frames", "fitted_frames", "rmse_mm", "markers", "error")
 SUMMARY = "summary.csv"
@@ -301,34 +303,39 @@ def _sweep(folder: Path, started: float) -> None:
 SINGLE_FILE = ("output", "report", "motion_out", "plot")
 
 
-def from_args(args, options: FitOptions) -> int:
+def from_args(args, options: FitOptions, keep: KeepOptions | None = None) -> int:
     """``fit DIR_OR_GLOB ... --output-dir OUT``: the ``fit`` command's options, every file."""
     given = [name for name in SINGLE_FILE if getattr(args, name, None)]
     if given:
         raise ArmsAnimationError(f"--{given[0].replace('_', '-')} is for one recording; with "
                                  "--output-dir each gets OUT/NAME.c3d and OUT/NAME.json")
     patterns = args.recording if isinstance(args.recording, list) else [args.recording]
-    return run(patterns, args.output_dir, lambda folder: fit_worker(folder, options),
+    return run(patterns, args.output_dir, lambda folder: fit_worker(folder, options, keep),
                jobs=args.jobs, scheduler=args.scheduler)
 
 
-def fit_worker(out_dir: Path, options: FitOptions | None = None) -> Worker:
+def fit_worker(out_dir: Path, options: FitOptions | None = None,
+               keep: KeepOptions | None = None) -> Worker:
     """The worker that fits one file into ``out_dir``: picklable, for processes and Dask."""
     from ..core.fit_options import FitOptions
 
-    return functools.partial(fit_file, out_dir=out_dir, options=options or FitOptions())
+    return functools.partial(fit_file, out_dir=out_dir, options=options or FitOptions(),
+                             keep=keep)
 
 
-def fit_file(file: Path, out_dir: Path, options: FitOptions) -> dict:
-    """Fit one recording into ``out_dir`` (NAME.c3d, NAME.json); its summary row."""
+def fit_file(file: Path, out_dir: Path, options: FitOptions,
+             keep: KeepOptions | None = None) -> dict:
+    """Fit one recording into ``out_dir`` (NAME.c3d, NAME.json); its summary row; the fitted
+    file keeps the recording as ``keep`` says (its warnings go into the report)."""
     from ..core.fit import fit
     from ..core.writers.c3d import write_animation
 
     result = fit(file, options)
     target = (out_dir / file.name).with_suffix(".c3d")
-    write_animation(target, result.animation, angles=result.angles or options.angles)
-    write_atomic(target.with_suffix(".json"), result.report.to_json())
-    report = result.report
+    said = write_animation(target, result.animation, angles=result.angles or options.angles,
+                           keep=keep)
+    report = replace(result.report, warnings=(*result.report.warnings, *said))
+    write_atomic(target.with_suffix(".json"), report.to_json())
     return {"frames": report.frames, "fitted_frames": report.fitted_frames,
             "rmse_mm": _rounded(report.rmse_mm), "markers": report.markers}
 

@@ -12,6 +12,7 @@ import argparse
 import math
 import os
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from ..core.coverage import HALF
@@ -35,6 +36,7 @@ def add(commands) -> None:
     p.add_argument("--angles", action="store_true",
                    help="also write the joint angles into the fitted C3D: Plug-in Gait's 26 "
                    "where its markers allow (docs/plug-in-gait.md)")
+    add_keep_options(p)
     fit_extras.add_arguments(p)
     batch.add_arguments(p)
     p.set_defaults(run=run)
@@ -81,6 +83,24 @@ def add_options(p) -> None:
                    "(with --calibration or --static)")
 
 
+def add_keep_options(p) -> None:
+    """What of the recording the fitted C3D keeps (fit and its batches: the commands that
+    write one)."""
+    p.add_argument("--no-recording", dest="keep_recording", action="store_false",
+                   help="write our points alone: leave out the recording's markers, analog "
+                   "channels and force platforms, which the fitted C3D keeps by default")
+    p.add_argument("--keep-outputs", action="store_true",
+                   help="also keep the recording's own model outputs (its angles, forces, "
+                   "moments, powers, Plug-in Gait's segment points such as PELO)")
+
+
+def keep_from(args: argparse.Namespace):
+    """The fitted file's ``KeepOptions`` as the command line gave them."""
+    from ..core.writers.kept_recording import KeepOptions
+
+    return KeepOptions(recording=args.keep_recording, outputs=args.keep_outputs)
+
+
 def run(args: argparse.Namespace) -> int | None:
     if args.markers == "list":
         print(listing())
@@ -88,8 +108,9 @@ def run(args: argparse.Namespace) -> int | None:
     if not args.recording:
         raise ArmsAnimationError("no recording given (or --markers list for the known sets)")
     options = options_from(args)  # every option checked before any file is read
+    keep = keep_from(args)
     if args.output_dir:
-        return batch.from_args(args, options)
+        return batch.from_args(args, options, keep)
     from ..core.fit import fit
     from ..core.paths import check_output_path, write_atomic
     from ..core.writers.c3d import write_animation
@@ -114,9 +135,13 @@ def run(args: argparse.Namespace) -> int | None:
     result = fit(args.recording[0], options)
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
-    write_animation(output, result.animation, angles=result.angles or options.angles)
+    said = write_animation(output, result.animation, angles=result.angles or options.angles,
+                           keep=keep)
+    for warning in said:
+        print(f"warning: {warning}", file=sys.stderr)
     if args.report:
-        write_atomic(Path(args.report), result.report.to_json())
+        report = replace(result.report, warnings=(*result.report.warnings, *said))
+        write_atomic(Path(args.report), report.to_json())
     lines = fit_extras.write(args, result, title=Path(args.recording[0]).name)
     print(table(result.report, output))
     for line in plugin_gait_lines(result.report):

@@ -49,6 +49,9 @@ class KeepOptions:
             if not isinstance(getattr(self, name), bool):
                 raise ArmsAnimationError(f"{name} {getattr(self, name)!r} must be true or false",
                                          option=name)
+        if self.outputs and not self.recording:
+            raise ArmsAnimationError("the recording's model outputs are asked for, but none of "
+                                     "the recording is to be kept", option="keep_outputs")
 
 
 def kept_recording(source: str | os.PathLike, ours: Sequence[str],
