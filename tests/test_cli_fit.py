@@ -19,7 +19,7 @@ def test_the_fitted_file_reads_alike_in_every_reader(trial, tmp_path, capsys):
     assert main(["fit", str(trial), "--output", str(out), "--report", str(report)]) == 0
     recording = read_c3d(trial)
     ours = read_c3d(out)
-    assert ours.labels == LABELS and ours.rate == recording.rate
+    assert ours.labels[:len(LABELS)] == LABELS and ours.rate == recording.rate
     assert ours.first_frame == recording.first_frame and ours.frames == recording.frames
     assert (ours.x_screen, ours.y_screen) == (recording.x_screen, recording.y_screen)
     e = ezc3d.c3d(str(out))
@@ -30,8 +30,9 @@ def test_the_fitted_file_reads_alike_in_every_reader(trial, tmp_path, capsys):
         first = reader.first_frame
         by_c3d = np.array([p for _, p, _ in reader.read_frames()])[:, :, :3] / 1000.0
     assert first == recording.first_frame
-    assert np.allclose(by_ezc3d, ours.points, atol=1e-6) and np.allclose(by_c3d, ours.points,
-                                                                           atol=1e-6)
+    joints = ours.points[:, :len(LABELS)]  # the recording's markers follow (test_fit_keeps)
+    assert np.allclose(by_ezc3d[:, :len(LABELS)], joints, atol=1e-6)
+    assert np.allclose(by_c3d[:, :len(LABELS)], joints, atol=1e-6)
     data = json.loads(report.read_text())
     for key in ("markers", "frames", "fitted_frames", "rmse_mm", "joints", "segments",
                 "out_of_range", "warnings", "options"):
