@@ -209,6 +209,15 @@ def test_an_integer_dec_recording_with_force_plates(tmp_path):
     out = tmp_path / "gait.c3d"
     assert main(["fit", str(GAIT), "--output", str(out)]) == 0
     _check_kept(GAIT, out, [lab for lab in _markers(GAIT) if lab not in ("RFOO", "LFOO")][:20])
+    a, b = read_c3d(GAIT), read_c3d(out)
+    k, j = a.labels.index("RASI"), b.labels.index("RASI")
+    assert np.nanmax(a.residuals[:, k]) > 0  # residuals and camera masks as the source's
+    assert np.allclose(b.residuals[:, j], a.residuals[:, k], rtol=1e-6, equal_nan=True)
+    ea, eb = ezc3d.c3d(str(GAIT)), ezc3d.c3d(str(out))
+    valid = ea["data"]["meta_points"]["residuals"][0, k] >= 0
+    masks = [e["data"]["meta_points"]["camera_masks"][:, m][:, valid]
+             for e, m in ((ea, k), (eb, j))]
+    assert masks[0].any() and np.array_equal(masks[0], masks[1])
     was, now = _force_platforms(GAIT), _force_platforms(out)
     for name in ("CAL_MATRIX", "CORNERS", "ORIGIN", "CHANNEL", "TYPE", "USED"):
         assert np.allclose(now[name], was[name], rtol=1e-7, atol=0), name

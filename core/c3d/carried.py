@@ -42,6 +42,7 @@ class Carried:
     analog_labels: tuple[str, ...] = ()
     analog_units: tuple[str, ...] = ()
     analog: bool = True  # the analog channels (and force platforms) come too
+    residual_scale: float = 1.0  # mm in one step of a residual: the source's |scale| in mm
 
     @property
     def analog_channels(self) -> int:

@@ -70,7 +70,10 @@ def sections(tmp: str, *, labels: Sequence[str], descriptions: Sequence[str], fp
     s = inspect_c3d(tmp)
     with open(tmp, "rb") as fh:
         raw = bytearray(fh.read(s.data_start))
-    return bytes(_fix(raw, s, frames, first_frame))
+    raw = _fix(raw, s, frames, first_frame)
+    if carried is not None and carried.labels:  # ezc3d's header keeps -1: the parameter's
+        struct.pack_into("<f", raw, 12, -carried.residual_scale)
+    return bytes(raw)
 
 
 def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, events=(),
@@ -132,6 +135,8 @@ def _lend(c, carried, angles: Sequence[str]) -> None:
             _set(par, "POINT", "ANGLE_UNITS", _TEXT, ["deg"])
         elif listed:
             _set(par, "POINT", name, _TEXT, listed)
+    if carried.labels:  # a residual is its 8 bits times |POINT:SCALE|: the source's, in mm
+        par["POINT"]["SCALE"]["value"] = np.array([-carried.residual_scale])
     for kind, unit in carried.units:
         if kind in _UNIT_NAMES:
             _set(par, "POINT", _UNIT_NAMES[kind], _TEXT, [unit or " "])

@@ -118,7 +118,8 @@ def kept_recording(source: str | os.PathLike, ours: Sequence[str],
     carried = Carried(s, tuple(columns), tuple(kept_labels), tuple(descriptions), tuple(kinds),
                       tuple(factors), units, tuple(_printable(a)[:32] for a in
                                                    fields["analog_labels"]),
-                      tuple(_printable(a)[:32] for a in fields["analog_units"]), analog)
+                      tuple(_printable(a)[:32] for a in fields["analog_units"]), analog,
+                      abs(s.scale) * METRES[fields["point_units"]] * 1000.0)
     return carried, tuple(warnings)
 
 
