@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from arms_animation.cli import main
+from arms_animation.core.skeleton import LABELS
 
 
 def points(path):
@@ -29,6 +30,7 @@ def test_a_saved_fit_reloads_through_generate_to_its_positions(trial, tmp_path, 
     said = capsys.readouterr().out  # the subject's stature to the millimetre, not 1.54584 m
     assert re.search(r"stature \d\.\d{1,3} m", said), said
     measured, generated = points(fitted), points(again)
+    measured = measured[:, :len(LABELS)]  # the recording's markers follow ours
     assert measured.shape == generated.shape
     kept = np.isfinite(measured)
     assert kept.mean() > 0.8
@@ -122,4 +124,4 @@ def test_a_batch_on_a_dask_cluster_gives_the_same_summary(trial, tmp_path, capsy
     with open(out / "summary.csv", newline="") as stream:
         rows = {Path(r["file"]).name: r["status"] for r in csv.DictReader(stream)}
     assert rows == {"broken.c3d": "failed", "one.c3d": "fitted"}
-    assert points(out / "one.c3d").shape == (315, 15, 3)
+    assert points(out / "one.c3d").shape == (315, 15 + 35, 3)  # the trial's markers kept
