@@ -147,7 +147,8 @@ def test_an_imported_recording_matches_the_fit(scene, tmp_path):
     first = recording.first_frame
     assert (scene.frame_start, scene.frame_end) == (first, first + recording.frames - 1)
     heads = sample_positions(scene, model)
-    fitted = read_c3d(str(fitted_file)).points  # metres, NaN where the fit left a joint out
+    fitted = read_c3d(str(fitted_file)).points[:, :15]  # metres, NaN where the fit left a
+    # joint out; the recording's markers follow our 15 points
     valid = np.isfinite(fitted).all(axis=2)
     assert heads.shape == fitted.shape and valid.any(axis=1).all()
     assert np.abs(heads - fitted)[valid].max() < 1e-4  # 0.1 mm, every frame
