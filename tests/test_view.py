@@ -130,8 +130,8 @@ def test_a_fitted_file_shows_our_joint_centres_joined(trial, tmp_path):
     fitted, page = tmp_path / "fitted.c3d", tmp_path / "fitted.html"
     assert main(["fit", str(trial), "--output", str(fitted)]) == 0
     assert view(fitted, "-o", page) == 0
-    (group,) = scene_data(page)["groups"]
-    assert group["name"] == "joint centres" and len(group["segments"]) == 14
+    groups = {group["name"]: group for group in scene_data(page)["groups"]}
+    assert len(groups["joint centres"]["segments"]) == 14  # beside the kept markers' own
 
 
 def test_a_y_up_lab_is_turned_upright():
