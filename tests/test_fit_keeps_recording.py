@@ -270,3 +270,22 @@ def test_keep_outputs_without_the_recording_is_refused(tmp_path, capsys):
     assert main(["fit", str(PIG), "--output", str(out), "--no-recording",
                  "--keep-outputs"]) == 2
     assert "--keep-outputs" in capsys.readouterr().err and not out.exists()
+
+
+def test_the_recording_streamed_in_many_blocks_is_the_same_file(pig_fits, tmp_path,
+                                                                 monkeypatch):
+    """Blocks of a few frames (a long recording's case) write the very same bytes."""
+    from arms_animation.core.c3d import writer
+    from arms_animation.core.fit import fit
+
+    animation = fit(PIG).animation
+    whole, pieces = tmp_path / "whole.c3d", tmp_path / "pieces.c3d"
+    write_animation(whole, animation)
+    monkeypatch.setattr(writer, "_CHUNK_BYTES", 7 * 4096)  # 7 frames of 4 KB or so a block
+    write_animation(pieces, animation)
+    assert whole.read_bytes() == pieces.read_bytes() == pig_fits["default"].read_bytes()
+
+
+def test_keep_options_are_checked():
+    with pytest.raises(ArmsAnimationError, match="must be true or false"):
+        KeepOptions(recording="yes")
