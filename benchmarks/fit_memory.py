@@ -1,8 +1,10 @@
 """Fit memory and time per frame from 315 to 1,000,000 frames, closed form and refined.
 
-Run: ``python benchmarks/fit_memory.py [FRAMES ...]`` (default 315 31500 315000
-1000000). The Plug-in Gait trial of ``tests/data`` is tiled in time to each
-length and written as a C3D (its markers and model outputs, as markers); each
+Run: ``python benchmarks/fit_memory.py [--whole] [FRAMES ...]`` (default 315 31500
+315000 1000000). The Plug-in Gait trial of ``tests/data`` is tiled in time to each
+length and written as a C3D (its markers and model outputs, as markers; with
+``--whole``, the trial's own frames repeated byte for byte: its analog channels and
+force plates too, which the fitted file keeps, up to 65,000 frames); each
 fit runs in a fresh process (``arms_animation fit FILE --output OUT.c3d``'s
 work: read, fit, write), which reports the peak of the memory it allocated
 (``tracemalloc``, numpy's arrays included: above the interpreter and the
@@ -55,6 +57,38 @@ def tiled(folder: Path, frames: int) -> Path:
     return path
 
 
+def tiled_whole(folder: Path, frames: int) -> Path:
+    """The trial's data section repeated to ``frames``, its frame counts patched: every
+    point, analog channel and force plate of it (the header's last frame is 16-bit)."""
+    import struct
+
+    from arms_animation.core.c3d.format import inspect_c3d
+
+    s = inspect_c3d(TRIAL)
+    last = s.first_frame + frames - 1
+    if last > 65535:
+        sys.exit(f"--whole tiles up to {65535 - s.first_frame + 1:,} frames")
+    raw = TRIAL.read_bytes()
+    head = bytearray(raw[: s.data_start])
+    struct.pack_into("<H", head, 8, last)
+    for group, name, values in (("POINT", "FRAMES", (frames,)),
+                                ("TRIAL", "ACTUAL_END_FIELD", (last & 0xFFFF, last >> 16))):
+        p = s.get(group, name)
+        struct.pack_into(f"<{len(values)}H", head, p.offset + 2 + len(p.name) + 4 + len(p.dims),
+                         *values)
+    data = raw[s.data_start : s.data_start + s.frame_count * s.frame_bytes]
+    path = folder / f"whole{frames}.c3d"
+    with open(path, "wb") as fh:
+        fh.write(head)
+        left = frames
+        while left:
+            n = min(left, s.frame_count)
+            fh.write(data[: n * s.frame_bytes])
+            left -= n
+        fh.write(bytes(-fh.tell() % 512))
+    return path
+
+
 def one_fit(path: Path, refine: bool, out: Path) -> tuple[float, float]:
     """(CPU seconds, peak bytes above the interpreter) of one fit in a fresh process."""
     done = subprocess.run([sys.executable, "-c", CHILD, str(path), "1" if refine else "0",
@@ -69,7 +103,8 @@ def spread(values: list[float], fmt: str) -> str:
 
 
 def main() -> None:
-    lengths = [int(a) for a in sys.argv[1:]] or list(LENGTHS)
+    whole = "--whole" in sys.argv
+    lengths = [int(a) for a in sys.argv[1:] if a != "--whole"] or list(LENGTHS)
     if not TRIAL.exists():
         sys.exit(f"{TRIAL} is absent: nothing to measure")
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}; "
@@ -78,7 +113,7 @@ def main() -> None:
         for refine in (False, True):
             rows = []
             for frames in lengths:
-                path = tiled(Path(folder), frames)
+                path = (tiled_whole if whole else tiled)(Path(folder), frames)
                 size = path.stat().st_size
                 runs = 3 if frames * (10 if refine else 1) <= 400_000 else 1
                 figures = [one_fit(path, refine, Path(folder) / "out.c3d") for _ in range(runs)]
