@@ -84,12 +84,23 @@ def _check_kept(source, out, markers, readers=(_ezc3d, _c3d_package, _ours)) -> 
             assert _same_points(got, want, scale * 1e-2), (read.__name__, label)
         assert now["analog"].shape == was["analog"].shape
         assert np.array_equal(now["analog"], was["analog"]), read.__name__
+    assert read_c3d(out).analog_rate == read_c3d(source).analog_rate > 0
     assert btk_warnings(out) == []
 
 
 def _markers(path) -> list[str]:
     r = read_c3d(path)
     return [lab for lab, kind in zip(r.labels, r.types, strict=True) if kind == "marker"]
+
+
+def _plates_by_the_c3d_package(path) -> dict:
+    """FORCE_PLATFORM as the ``c3d`` package reads it: each parameter's type, dimensions and
+    bytes (an Intel file's, like ours)."""
+    with open(path, "rb") as handle, warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        group = c3d.Reader(handle).get("FORCE_PLATFORM")
+        return {name: (p.bytes_per_element, tuple(p.dimensions), bytes(p.bytes))
+                for name, p in group.param_items()}
 
 
 def _force_platforms(path) -> dict:
@@ -123,6 +134,11 @@ def test_markers_analog_and_force_plates_survive_the_fit(pig_fits):
     assert set(was) <= set(now) and was["CORNERS"].size
     for name, value in was.items():
         assert np.array_equal(now[name], value), name
+    was, now = _plates_by_the_c3d_package(PIG), _plates_by_the_c3d_package(out)
+    # the c3d package also shows the source with a CAL_MATRIX of no values, which is no
+    # record of the file's (ours and ezc3d find none): the parameters with values compare
+    assert len([v for v in was.values() if v[2]]) == 6
+    assert {k: v for k, v in now.items() if v[2]} == {k: v for k, v in was.items() if v[2]}
     gaps = np.isnan(read_c3d(PIG).point("LFHD")).any(axis=1)
     assert gaps.sum() == 30  # the trial's gaps stay gaps
     assert np.isnan(read_c3d(out).point("LFHD")).any(axis=1).tolist() == gaps.tolist()
