@@ -130,6 +130,10 @@ def test_markers_analog_and_force_plates_survive_the_fit(pig_fits):
     assert len(markers) - len(kept) == 4 * 19 + 2  # 19 segments, and the centre of mass
     _check_kept(PIG, out, kept)
     assert read_c3d(out).labels[len(LABELS):] == tuple(kept)
+    analog = [_ezc3d(path)["parameters"]["ANALOG"] for path in (PIG, out)]
+    for name in ("LABELS", "DESCRIPTIONS", "UNITS", "SCALE", "OFFSET", "GEN_SCALE", "GAIN"):
+        assert list(np.ravel(analog[1][name]["value"])) == \
+            list(np.ravel(analog[0][name]["value"])), name
     was, now = _force_platforms(PIG), _force_platforms(out)
     assert set(was) <= set(now) and was["CORNERS"].size
     for name, value in was.items():
@@ -218,6 +222,12 @@ def test_events_are_written_once(pig_fits):
         assert [e[:2] for e in events] == [e[:2] for e in source]
         assert [e[2] for e in events] == pytest.approx([e[2] for e in source], abs=1e-6)
         assert int(_ezc3d(out)["parameters"]["EVENT"]["USED"]["value"][0]) == len(source)
+    was = _ezc3d(PIG)["parameters"]["EVENT"]
+    for name in ("DESCRIPTIONS", "ICON_IDS", "SUBJECTS", "GENERIC_FLAGS"):  # Nexus' own
+        now = _ezc3d(pig_fits["default"])["parameters"]["EVENT"][name]["value"]
+        assert list(np.ravel(now)) == list(np.ravel(was[name]["value"])), name
+        assert name not in _ezc3d(pig_fits["none"])["parameters"]["EVENT"]
+    assert was["DESCRIPTIONS"]["value"][0] == "The instant the heel strikes the ground"
 
 
 def test_an_integer_dec_recording_with_force_plates(tmp_path):

@@ -26,6 +26,7 @@ from .format import C3DStructure
 
 GROUPS = ("ANALOG", "FORCE_PLATFORM")  # copied record by record (ANALOG:USED is the writer's)
 MAX_CHANNELS = 255  # one dimension of ANALOG:LABELS: more need LABELS2 ..., not written here
+MAX_TEXT = 255  # a text's length is a parameter's first dimension: one byte
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,9 @@ class Carried:
     analog_units: tuple[str, ...] = ()
     analog: bool = True  # the analog channels (and force platforms) come too
     residual_scale: float = 1.0  # mm in one step of a residual: the source's |scale| in mm
+    # EVENT's other records, one value an event (Nexus' DESCRIPTIONS, ICON_IDS ...), for the
+    # events written when they are the source's: (name, type, value)
+    event_parameters: tuple[tuple[str, int, object], ...] = ()
 
     @property
     def analog_channels(self) -> int:
@@ -93,7 +97,7 @@ class Carried:
         descriptions = self.structure.get("ANALOG", "DESCRIPTIONS")
         said = descriptions.strings() if descriptions is not None and \
             descriptions.type == -1 else []
-        said = [_printable(d)[:32] for d in said[:self.analog_channels]]
+        said = [_printable(d)[:MAX_TEXT] for d in said[:self.analog_channels]]
         said += [""] * (self.analog_channels - len(said))
         out += [("ANALOG", "LABELS", -1, list(self.analog_labels)),
                 ("ANALOG", "DESCRIPTIONS", -1, said),
@@ -133,4 +137,4 @@ def _printable(text: str) -> str:
     return "".join(ch if 0x20 <= ord(ch) < 0x7F else "?" for ch in text)
 
 
-__all__ = ["Carried", "GROUPS", "MAX_CHANNELS"]
+__all__ = ["Carried", "GROUPS", "MAX_CHANNELS", "MAX_TEXT"]

@@ -140,6 +140,9 @@ def _lend(c, carried, angles: Sequence[str]) -> None:
     for kind, unit in carried.units:
         if kind in _UNIT_NAMES:
             _set(par, "POINT", _UNIT_NAMES[kind], _TEXT, [unit or " "])
+    if "EVENT" in par:
+        for name, kind, value in carried.event_parameters:
+            _set(par, "EVENT", name, kind, value)
     channels = carried.analog_channels
     if not channels:
         return

@@ -34,7 +34,7 @@ from ..errors import ArmsAnimationError
 from ..paths import check_output_path, file_mode
 from ..skeleton import DESCRIPTIONS, LABELS
 from ..vertical import AXES, MODEL_SCREEN
-from .carried import Carried
+from .carried import MAX_TEXT, Carried
 from .ezc3d_traps import HEADER_FRAME_LIMIT, padding, sections
 from .format import BLOCK, inspect_c3d
 
@@ -318,7 +318,7 @@ def _processing(values) -> dict[str, float]:
 
 
 def _carried(carried, frames: int, fps: float, first_frame: int) -> list[str]:
-    """The carried points' labels, checked as the recording's: printable, at most 32."""
+    """The carried points' labels, checked: printable, at most 32 characters (texts 255)."""
     if carried is None:
         return []
     if not isinstance(carried, Carried):
@@ -326,9 +326,9 @@ def _carried(carried, frames: int, fps: float, first_frame: int) -> list[str]:
     carried.check(frames, fps, first_frame)
     for label, text in zip(carried.labels, carried.descriptions, strict=True):
         _string("label", label, MAX_ANGLE_LABEL)
-        _string("description", text, MAX_DESCRIPTION)
+        _string("description", text, MAX_TEXT)
     for label in carried.analog_labels + carried.analog_units:
-        _string("analog label or unit", label, MAX_DESCRIPTION)
+        _string("analog label or unit", label, MAX_TEXT)
     return list(carried.labels)
 
 

@@ -48,7 +48,7 @@ def write_animation(path: str | os.PathLike, animation: Animation, *,
     carried, warnings = None, ()
     if animation.source is not None:
         carried, warnings = kept_recording(animation.source, (*LABELS, *(values or {})),
-                                            keep or KeepOptions())
+                                            keep or KeepOptions(), animation.events)
     write_c3d(path, points, animation.fps, first_frame=animation.first_frame,
               screen=animation.screen, angles=values, events=animation.events,
               angle_descriptions=descriptions, processing=processing, carried=carried)

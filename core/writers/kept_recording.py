@@ -24,13 +24,14 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..c3d.carried import MAX_CHANNELS, Carried
+from ..c3d.carried import MAX_CHANNELS, MAX_TEXT, Carried
 from ..c3d.reader import METRES, describe, unique_labels
 from ..errors import ArmsAnimationError
 
 MAX_KEPT_LABEL = 32  # Vicon's own labels run to 32; the writer's 16 is for ours
 SEGMENT_POINTS = "OALP"  # Plug-in Gait's origin, anterior, lateral, proximal of a segment
 CENTRE_OF_MASS = ("CENTREOFMASS", "CENTREOFMASSFLOOR")
+EVENT_RECORDS = ("DESCRIPTIONS", "SUBJECTS", "ICON_IDS", "GENERIC_FLAGS")  # one value an event
 _OUTPUT_KINDS = ("angle", "force", "moment", "power", "scalar", "reaction")
 _UNIT_NAMES = {"force": "FORCE_UNITS", "moment": "MOMENT_UNITS", "power": "POWER_UNITS",
                "scalar": "SCALAR_UNITS", "reaction": "REACTION_UNITS"}
@@ -54,10 +55,12 @@ class KeepOptions:
                                      "the recording is to be kept", option="keep_outputs")
 
 
-def kept_recording(source: str | os.PathLike, ours: Sequence[str],
-                   options: KeepOptions) -> tuple[Carried | None, tuple[str, ...]]:
+def kept_recording(source: str | os.PathLike, ours: Sequence[str], options: KeepOptions,
+                   events: Sequence[tuple[str, str, float]] = ()
+                   ) -> tuple[Carried | None, tuple[str, ...]]:
     """What of ``source`` goes beside our points (labels ``ours``), and the warnings on the way;
-    None where nothing is kept."""
+    None where nothing is kept. ``events``: those written, whose descriptions, icons and
+    subjects the source's EVENT group gives where they are its own."""
     if not options.recording:
         return None, ()
     s, fields, _, said = describe(source)
@@ -97,7 +100,7 @@ def kept_recording(source: str | os.PathLike, ours: Sequence[str],
         kinds.append(kind)
         factors.append(factor * point_scale)
         kept_labels.append(label)
-        descriptions.append(_printable(fields["descriptions"][k])[:32])
+        descriptions.append(_printable(fields["descriptions"][k])[:MAX_TEXT])
     if replaced:
         warnings.append(f"{s.path}: its {_listed(replaced)} replaced by the fitted "
                         f"point{'s' if len(replaced) > 1 else ''} of the same name")
@@ -111,16 +114,42 @@ def kept_recording(source: str | os.PathLike, ours: Sequence[str],
     if s.analog_channels > MAX_CHANNELS:
         warnings.append(f"{s.path}: its {s.analog_channels} analog channels are not kept "
                         f"(the fitted file holds at most {MAX_CHANNELS})")
-    if not columns and not analog:
+    per_event = _event_parameters(s, events)
+    if not columns and not analog and not per_event:
         return None, tuple(warnings)
     units = tuple((kind, _unit(s, kind, fields["units"], types))
                   for kind in _OUTPUT_KINDS[1:] if kind in kinds)
     carried = Carried(s, tuple(columns), tuple(kept_labels), tuple(descriptions), tuple(kinds),
-                      tuple(factors), units, tuple(_printable(a)[:32] for a in
+                      tuple(factors), units, tuple(_printable(a)[:MAX_TEXT] for a in
                                                    fields["analog_labels"]),
-                      tuple(_printable(a)[:32] for a in fields["analog_units"]), analog,
-                      abs(s.scale) * METRES[fields["point_units"]] * 1000.0)
+                      tuple(_printable(a)[:MAX_TEXT] for a in fields["analog_units"]), analog,
+                      abs(s.scale) * METRES[fields["point_units"]] * 1000.0, per_event)
     return carried, tuple(warnings)
+
+
+def _event_parameters(s, events: Sequence[tuple[str, str, float]]):
+    """EVENT's records of one value an event, for ``events`` if they are the source's first
+    (same contexts and labels, in order): (name, type, value)."""
+    if not events:
+        return ()
+    contexts, labels = (s.get("EVENT", name) for name in ("CONTEXTS", "LABELS"))
+    if contexts is None or labels is None or contexts.type != -1 or labels.type != -1:
+        return ()
+    n = len(events)
+    given = [(c.strip(), x.strip())
+             for c, x in zip(contexts.strings(), labels.strings(), strict=False)]
+    if given[:n] != [(c, lab) for c, lab, _ in events]:
+        return ()
+    out = []
+    for name in EVENT_RECORDS:
+        p = s.get("EVENT", name)
+        if p is None:
+            continue
+        if p.type == -1 and len(p.strings()) >= n:
+            out.append((name, -1, [_printable(v)[:MAX_TEXT] for v in p.strings()[:n]]))
+        elif p.type in (1, 2) and len(p.numbers()) >= n:
+            out.append((name, 2, p.numbers()[:n]))
+    return tuple(out)
 
 
 def _segment_points(labels: Sequence[str]) -> set[int]:
@@ -147,7 +176,7 @@ def _names(s, name: str) -> set[str]:
 def _unit(s, kind: str, units: Sequence[str], types: Sequence[str]) -> str:
     p = s.get("POINT", _UNIT_NAMES[kind])
     if p is not None and p.type == -1 and p.strings():
-        return _printable(p.strings()[0].strip())[:32]
+        return _printable(p.strings()[0].strip())[:MAX_TEXT]
     return next((u for u, t in zip(units, types, strict=True) if t == kind), "")
 
 
