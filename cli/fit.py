@@ -35,8 +35,9 @@ def add(commands) -> None:
     add_options(p)
     p.add_argument("--report", metavar="REPORT.json", help="also write the report as JSON")
     p.add_argument("--angles", action="store_true",
-                   help="also write the joint angles into the fitted C3D: Plug-in Gait's 26 "
-                   "where its markers allow (docs/plug-in-gait.md)")
+                   help="also write Plug-in Gait's 26 angle outputs into the fitted C3D: "
+                   "from its markers where the recording has them, else from the fitted "
+                   "tree's segments (docs/plug-in-gait.md)")
     add_keep_options(p)
     fit_extras.add_arguments(p)
     batch.add_arguments(p)
