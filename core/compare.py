@@ -66,7 +66,7 @@ def trial(path: str) -> Trial:
 
         with np.errstate(invalid="ignore", divide="ignore"):  # gaps are NaN, said in the table
             # with the angles: Plug-in Gait's from its markers where the file has them,
-            # the tree's for the rest, as fit --angles writes them
+            # the tree's for the rest, as the fitted file's angle points are made
             result = fit(recording, FitOptions(angles=True))
         animation = result.animation
         points = result.angles
