@@ -103,9 +103,7 @@ def run_batch(files: Sequence[Path], work: Worker, *, jobs: int = 1,
 
     ``scheduler``: a Dask scheduler's address, or a client connected to one.
     """
-    if jobs == 0 or jobs < -1:
-        raise ArmsAnimationError(f"jobs {jobs}: give a number of processes >= 1, or -1 for "
-                                 "one per core", option="jobs")
+    check_jobs(jobs)
     rows = _on_dask(files, work, scheduler) if scheduler else _on_processes(files, work, jobs)
     done: dict[str, dict] = {}
     for row in rows:
@@ -113,6 +111,13 @@ def run_batch(files: Sequence[Path], work: Worker, *, jobs: int = 1,
         if progress:
             progress(len(done), len(files), row)
     return [done.get(str(file)) or safely(_lost, file) for file in files]
+
+
+def check_jobs(jobs: int) -> None:
+    """Refuse a count of processes that is none: 0, or below -1 (one per core)."""
+    if jobs == 0 or jobs < -1:
+        raise ArmsAnimationError(f"jobs {jobs}: give a number of processes >= 1, or -1 for "
+                                 "one per core", option="jobs")
 
 
 def _on_processes(files: Sequence[Path], work: Worker, jobs: int) -> Iterator[dict]:
@@ -183,11 +188,39 @@ def connect(address: str):
         raise ArmsAnimationError("a Dask scheduler needs dask.distributed: pip install "
                                  "'arms-animation[batch]'") from None
     configured = parse_timedelta(dask.config.get("distributed.comm.timeouts.connect"), "s")
+    seconds = min(configured, CONNECT_SECONDS)
     try:
-        return Client(address, timeout=min(configured, CONNECT_SECONDS))
+        return _within(seconds + 1.0, functools.partial(Client, address, timeout=seconds))
     except Exception as error:  # not a scheduler at all: garbage for a handshake, say
         raise ArmsAnimationError(f"{address}: cannot reach the Dask scheduler ({error})",
                                  option="scheduler") from None
+
+
+def _within(seconds: float, make: Callable[[], object]) -> object:
+    """``make()``, or TimeoutError after ``seconds``.
+
+    Dask bounds the connection but not the handshake read after it: a port that
+    accepts and never answers (no scheduler there) would hold the batch for ever.
+    The attempt runs in a daemon thread, which is left behind if it never ends.
+    """
+    import threading
+
+    result: list = []
+
+    def attempt() -> None:
+        try:
+            result.append(make())
+        except Exception as error:
+            result.append(error)
+
+    thread = threading.Thread(target=attempt, name="dask-connect", daemon=True)
+    thread.start()
+    thread.join(seconds)
+    if not result:
+        raise TimeoutError(f"no answer in {seconds:g} s")
+    if isinstance(result[0], Exception):
+        raise result[0]
+    return result[0]
 
 
 def _probe(address: str) -> None:
@@ -261,18 +294,29 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
         jobs: int = 1, scheduler: str | None = None) -> int:
     """The whole batch from the command line; the exit status (0: every file fitted, else 1).
 
-    ``work_for(out_dir)`` gives the worker, so the options reach every process.
+    ``work_for(out_dir)`` gives the worker, so the options reach every process. Everything
+    is checked before the output folder is made; a batch refused or stopped before its first
+    file leaves no folder of its own making behind.
     """
+    check_jobs(jobs)
     files = recordings(patterns)
-    outputs(files, check_output_dir(out_dir, option="output_dir"))  # clashes: before any work
+    target = check_output_dir(out_dir, option="output_dir")
+    outputs(files, target)  # clashes: before any work
     cluster = connect(scheduler) if scheduler else None  # unreachable: nothing made
+    existed = target.exists()
     folder = prepare(out_dir)
-    started = time.time()
-    rows = run_batch(files, work_for(folder), jobs=jobs, scheduler=cluster,
-                     progress=lambda done, total, row: print(line(done, total, row), flush=True))
-    _sweep(folder, started)
-    summary = folder / SUMMARY
-    write_summary(rows, summary)
+    try:
+        started = time.time()
+        rows = run_batch(files, work_for(folder), jobs=jobs, scheduler=cluster,
+                         progress=lambda done, total, row: print(line(done, total, row),
+                                                                 flush=True))
+        _sweep(folder, started)
+        summary = folder / SUMMARY
+        write_summary(rows, summary)
+    except BaseException:  # Ctrl-C, a full disk: the folder goes too if it holds nothing
+        if not existed:
+            _remove_if_empty(folder)
+        raise
     failed = sum(row["status"] != FITTED for row in rows)
     print(f"{summary}: {len(rows) - failed} of {len(rows)} recordings fitted")
     if failed:
@@ -280,6 +324,13 @@ def run(patterns: Sequence[str], out_dir: str | os.PathLike, work_for: Callable[
               f"(listed in {summary})", file=sys.stderr)
         return 1
     return 0
+
+
+def _remove_if_empty(folder: Path) -> None:
+    try:
+        folder.rmdir()  # only ever removes an empty folder
+    except OSError:
+        pass  # something was written: the user keeps it
 
 
 def _sweep(folder: Path, started: float) -> None:
@@ -308,8 +359,25 @@ def from_args(args, options: FitOptions) -> int:
         raise ArmsAnimationError(f"--{given[0].replace('_', '-')} is for one recording; with "
                                  "--output-dir each gets OUT/NAME.c3d and OUT/NAME.json")
     patterns = args.recording if isinstance(args.recording, list) else [args.recording]
+    check_inputs(options)
     return run(patterns, args.output_dir, lambda folder: fit_worker(folder, options),
                jobs=args.jobs, scheduler=args.scheduler)
+
+
+def check_inputs(options: FitOptions) -> None:
+    """The marker set and the files every fit reads, checked once: a typo there is one line
+    and exit 2, not one failed row per recording."""
+    from ..core.marker_sets import mapping_file
+    from ..core.plugin_gait.subject_file import read_subject_file
+
+    mapping_file(options.markers, options.hips)
+    for option in ("static", "functional_trial"):
+        given = getattr(options, option)
+        if isinstance(given, str | os.PathLike) and not Path(given).is_file():
+            what = "is not a file" if Path(given).exists() else "no such file"
+            raise ArmsAnimationError(f"{os.fspath(given)}: {what}", option=option)
+    if options.subject is not None:
+        read_subject_file(options.subject)
 
 
 def fit_worker(out_dir: Path, options: FitOptions | None = None) -> Worker:

@@ -492,18 +492,12 @@ def joint_centres(recording: Recording, markers: str = "auto",
                                  " marker's (between 0 and 100 mm)", option="marker_diameter")
     warnings: list[str] = []
     found = _Markers(recording, warnings)
-    table, mapping = CANDIDATES, None
-    if markers != "auto" and markers not in MARKER_SETS:
-        if not str(markers).lower().endswith(".toml"):
-            raise ArmsAnimationError(
-                f"unknown marker set {markers!r}: give auto, {', '.join(MARKER_SETS)}"
-                " or a mapping file ending in .toml", option="markers")
-        mapping = _checked(load_mapping(markers), markers, hips)
-        if mapping.nodes:
-            keep = (MIDLINE,) if mapping.base is None else (mapping.base, MIDLINE)
-            table = {node: mapping.nodes.get(node, tuple(c for c in CANDIDATES[node]
-                                                         if c[0] in keep))
-                     for node in NODES}
+    table, mapping = CANDIDATES, mapping_file(markers, hips)
+    if mapping is not None and mapping.nodes:
+        keep = (MIDLINE,) if mapping.base is None else (mapping.base, MIDLINE)
+        table = {node: mapping.nodes.get(node, tuple(c for c in CANDIDATES[node]
+                                                     if c[0] in keep))
+                 for node in NODES}
     named = markers if markers in MARKER_SETS else (
         mapping.base if mapping is not None and not mapping.nodes else None)
     set_name = mapping.name if mapping and mapping.nodes else None
@@ -574,6 +568,20 @@ def _no_set(path: str, found: _Markers, table, only: str | None) -> ArmsAnimatio
     return ArmsAnimationError(
         f"{path}: no usable marker set ({has}); the closest is {which}, which lacks"
         f" {near.lacks()}; every set is in docs/marker-sets.md", option="markers")
+
+
+def mapping_file(markers: str, hips: str | None = None):
+    """The mapping file ``markers`` names, read and checked; None for auto or a known set.
+
+    Anything else is refused: a batch asks once, before its first file.
+    """
+    if markers == "auto" or markers in MARKER_SETS:
+        return None
+    if not str(markers).lower().endswith(".toml"):
+        raise ArmsAnimationError(
+            f"unknown marker set {markers!r}: give auto, {', '.join(MARKER_SETS)}"
+            " or a mapping file ending in .toml", option="markers")
+    return _checked(load_mapping(markers), markers, hips)
 
 
 def _checked(mapping, path: str, hips: str | None):

@@ -5,7 +5,7 @@ import functools
 
 import pytest
 
-from arms_animation.cli import batch
+from arms_animation.cli import batch, main
 from arms_animation.core.errors import ArmsAnimationError
 
 
@@ -162,3 +162,38 @@ def test_a_process_killed_while_writing_leaves_no_half_written_file(folder, tmp_
     assert status == 1
     assert sorted(p.name for p in out.iterdir()) == ["a.json", "b.json", "d.json",
                                                      batch.SUMMARY]
+
+
+@pytest.mark.parametrize("extra", [
+    ["--jobs", "0"],
+    ["--jobs", "-3"],
+    ["--scheduler", "tcp://127.0.0.1:9"],  # nobody listens there
+    ["--markers", "no-such-set"],
+    ["--markers", "missing.toml"],
+    ["--static", "missing.c3d"],
+    ["--hips", "functional", "--functional-trial", "missing.c3d"],
+    ["--subject", "missing.vsk"],
+    ["--lowpass", "-1"],
+    ["--output", "one.c3d"],
+])
+def test_a_refused_batch_writes_nothing(folder, tmp_path, capsys, extra):
+    out = tmp_path / "out"
+    assert main(["fit", str(folder), "--output-dir", str(out), *extra]) == 2
+    errors = capsys.readouterr().err.splitlines()
+    assert len(errors) == 1 and errors[0].startswith("error: ")
+    assert not out.exists()
+    assert not (tmp_path / "one.c3d").exists()
+
+
+def test_a_batch_stopped_before_its_first_file_leaves_no_folder(folder, tmp_path):
+    def interrupted(file):
+        raise KeyboardInterrupt
+
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt):
+        batch.run([str(folder)], out, lambda where: interrupted)
+    assert not out.exists()
+    out.mkdir()  # a folder the user made is theirs: kept, even empty
+    with pytest.raises(KeyboardInterrupt):
+        batch.run([str(folder)], out, lambda where: interrupted)
+    assert out.is_dir()

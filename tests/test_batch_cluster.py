@@ -129,3 +129,23 @@ def test_an_address_nobody_listens_on_is_one_line_and_exit_2(tmp_path):
     assert "cannot reach the Dask scheduler" in run.stderr
     assert seconds < 10
     assert not (tmp_path / "out").exists()  # nothing made
+
+
+def test_an_address_that_is_no_scheduler_is_one_line_and_nothing_made(tmp_path, capsys):
+    import socket
+
+    import dask
+
+    from arms_animation.cli import main
+
+    with socket.socket() as silent:  # accepts the connection, never answers Dask's handshake
+        silent.bind(("127.0.0.1", 0))
+        silent.listen()
+        port = silent.getsockname()[1]
+        with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
+            status = main(["fit", str(SAMPLES / "Gait.c3d"), "--output-dir",
+                           str(tmp_path / "out"), "--scheduler", f"tcp://127.0.0.1:{port}"])
+    assert status == 2
+    errors = capsys.readouterr().err.splitlines()
+    assert len(errors) == 1 and "cannot reach the Dask scheduler" in errors[0]
+    assert not (tmp_path / "out").exists()
