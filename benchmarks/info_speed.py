@@ -1,8 +1,8 @@
 """``info`` at any length: a 1,000,000-frame file against a plain read, and its start-up.
 
-Run: ``python benchmarks/info_speed.py [FRAMES]`` (default 1,000,000). Each
-figure is from fresh processes, interleaved so a burst of load hits both alike;
-medians with their range. Targets: the summary in at most 1.5x the time of a
+Run: ``python benchmarks/info_speed.py [FRAMES]`` (default 1,000,000; 0: the start-up
+alone). Each figure is from fresh processes, interleaved so a burst of load hits both
+alike; medians with their range. Targets: the summary in at most 1.5x the time of a
 plain ``read_c3d`` of the same file and at most 2.5x the file's size in memory
 (``tracemalloc``'s peak, above the interpreter); ``info`` of a small file
 (Gait.c3d) within 1.3x ``python -c "import numpy"``.
@@ -56,11 +56,16 @@ def measured(path: Path, what: str) -> tuple[float, float]:
     return float(seconds), float(peak)
 
 
+# An installed package has its modules compiled (pip writes the .pyc files), as numpy has:
+# the children may write theirs, whatever this shell says, so both start from bytecode.
+CACHED = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def start_up(command: list[str]) -> tuple[float, float]:
     """Wall and CPU seconds of one child process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run(command, check=True, capture_output=True)
+    subprocess.run(command, check=True, capture_output=True, env=CACHED)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -74,25 +79,28 @@ def spread(values: list[float], fmt: str = ".2f") -> str:
 def main() -> None:
     frames = int(sys.argv[1]) if len(sys.argv) > 1 else 1_000_000
     print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}; medians (range)")
-    with tempfile.TemporaryDirectory() as folder:
-        path = long_file(Path(folder), frames)
-        size = path.stat().st_size
-        read, summary = [], []
-        for _ in range(PAIRS):
-            read.append(measured(path, "read"))
-            summary.append(measured(path, "summary"))
-    time_ratio = [s[0] / r[0] for r, s in zip(read, summary, strict=True)]
-    memory = [s[1] / size for s in summary]
-    print(f"{frames:,} frames ({size / 1e6:.0f} MB): read_c3d {spread([r[0] for r in read])} s, "
-          f"{spread([r[1] / size for r in read])}x the file; info's summary "
-          f"{spread([s[0] for s in summary])} s")
-    print(f"  summary / read time: {spread(time_ratio)}x [target <= 1.5x: "
-          f"{verdict(statistics.median(time_ratio) <= 1.5)}]")
-    print(f"  summary's peak memory: {spread(memory, '.3f')}x the file [target <= 2.5x: "
-          f"{verdict(max(memory) <= 2.5)}]")
+    if frames:  # 0: the start-up alone
+        with tempfile.TemporaryDirectory() as folder:
+            path = long_file(Path(folder), frames)
+            size = path.stat().st_size
+            read, summary = [], []
+            for _ in range(PAIRS):
+                read.append(measured(path, "read"))
+                summary.append(measured(path, "summary"))
+        time_ratio = [s[0] / r[0] for r, s in zip(read, summary, strict=True)]
+        memory = [s[1] / size for s in summary]
+        print(f"{frames:,} frames ({size / 1e6:.0f} MB): read_c3d "
+              f"{spread([r[0] for r in read])} s, "
+              f"{spread([r[1] / size for r in read])}x the file; info's summary "
+              f"{spread([s[0] for s in summary])} s")
+        print(f"  summary / read time: {spread(time_ratio)}x [target <= 1.5x: "
+              f"{verdict(statistics.median(time_ratio) <= 1.5)}]")
+        print(f"  summary's peak memory: {spread(memory, '.3f')}x the file [target <= 2.5x: "
+              f"{verdict(max(memory) <= 2.5)}]")
     info = [sys.executable, "-m", "arms_animation", "info", str(SMALL)]
     numpy = [sys.executable, "-c", "import numpy"]
     runs = {"info": [], "numpy": []}
+    start_up(info), start_up(numpy)  # bytecode written, files in the page cache
     for _ in range(STARTS):
         runs["info"].append(start_up(info))
         runs["numpy"].append(start_up(numpy))

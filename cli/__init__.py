@@ -17,15 +17,16 @@ import os
 import signal
 import sys
 from collections.abc import Sequence
+from importlib import import_module
 
 from ..core.errors import ArmsAnimationError
-from . import compare, demo, export, fit, generate, info, render, view
 
 EXIT_BAD_INPUT = 2
 EXIT_WRITE_FAILED = 1
 EXIT_INTERRUPTED = 130
 EXIT_PIPE_CLOSED = 128 + getattr(signal, "SIGPIPE", 13)  # what a shell shows for ``cat``
-COMMANDS = (generate, info, demo, fit, compare, render, view, export)
+# Each command's module (cli/NAME.py), in the order --help lists them.
+COMMANDS = ("generate", "info", "demo", "fit", "compare", "render", "view", "export")
 
 
 class Parser(argparse.ArgumentParser):
@@ -63,7 +64,12 @@ class _Version(argparse.Action):
         parser.exit(0)
 
 
-def parser() -> argparse.ArgumentParser:
+def parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line; with ``only``, that command's options and the others' names.
+
+    Each command's module is imported to build its options; ``info`` need not
+    wait for the fit's (numpy's own start is all it should cost).
+    """
     top = Parser(
         prog="arms-animation",
         description="The 15-joint hierarchical human model of Skublewska-Paszowska and Smolka "
@@ -71,9 +77,19 @@ def parser() -> argparse.ArgumentParser:
     )
     top.add_argument("--version", action=_Version)
     commands = top.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for command in COMMANDS:
-        command.add(commands)
+    for name in COMMANDS:
+        if only in (None, name):
+            import_module(f".{name}", __name__).add(commands)
+        else:
+            commands.add_parser(name)  # a name argparse knows; its options are never read
     return top
+
+
+def chosen(argv: Sequence[str]) -> str | None:
+    """The command ``argv`` names (its first word, as no top-level option takes a value);
+    None for ``--help``, ``--version`` alone or a word that is no command."""
+    first = next((word for word in argv if not word.startswith("-")), None)
+    return first if first in COMMANDS else None
 
 
 def hint(error: ArmsAnimationError) -> str:
@@ -86,7 +102,8 @@ def hint(error: ArmsAnimationError) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     try:
-        args = parser().parse_args(argv)
+        words = sys.argv[1:] if argv is None else argv
+        args = parser(chosen(words)).parse_args(words)
         status = args.run(args)  # None, or a batch's status (1: some files failed)
         sys.stdout.flush()
     except ArmsAnimationError as error:

@@ -203,3 +203,23 @@ def test_info_reads_in_process_without_ezc3d(tmp_path):
                             timeout=60)
     assert result.returncode == 0, result.stderr
     assert "BACK" in result.stdout
+
+
+def test_info_starts_without_the_other_commands(tmp_path):
+    """``info`` builds its own options only: no other command's module, nor the fit, loads."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "ours.c3d"
+    write_c3d(out, np.zeros((5, len(LABELS), 3)), 25)
+    code = ("import sys\n"
+            "from arms_animation.cli import COMMANDS, main\n"
+            f"assert main(['info', {str(out)!r}]) == 0\n"
+            "loaded = [m for m in sys.modules if m.startswith('arms_animation.')]\n"
+            "others = [f'arms_animation.cli.{c}' for c in COMMANDS if c != 'info']\n"
+            "heavy = ['arms_animation.core.fit', 'arms_animation.core.marker_sets']\n"
+            "assert not set(loaded) & set(others + heavy), sorted(loaded)\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert "BACK" in result.stdout
