@@ -22,7 +22,7 @@ import numpy as np
 from .errors import ArmsAnimationError
 from .isb_labels import ARM, unsided_arm
 from .joint_centres import thorax_forward
-from .mapping import HIPS, load_mapping
+from .mapping import HIPS, Mapping, load_mapping
 from .rules import RULES
 from .skeleton import INDEX, LABELS, NODES
 from .vectors import median_distance, midpoint
@@ -570,7 +570,7 @@ def _no_set(path: str, found: _Markers, table, only: str | None) -> ArmsAnimatio
         f" {near.lacks()}; every set is in docs/marker-sets.md", option="markers")
 
 
-def mapping_file(markers: str, hips: str | None = None):
+def mapping_file(markers: str, hips: str | None = None) -> Mapping | None:
     """The mapping file ``markers`` names, read and checked; None for auto or a known set.
 
     Anything else is refused: a batch asks once, before its first file.

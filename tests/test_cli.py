@@ -385,3 +385,17 @@ def test_version_is_the_manifests_and_the_packages():
     assert result.returncode == 0
     assert result.stdout.split() == ["arms-animation", manifest]
     assert project == manifest
+
+
+def test_a_command_built_alone_has_the_options_it_has_among_all():
+    """The command line builds only the command named; its options must not depend on that."""
+    from arms_animation.cli import COMMANDS, chosen, parser
+
+    def options(top, name):
+        return top._subparsers._group_actions[0].choices[name].format_help()
+
+    every = parser()
+    for name in COMMANDS:
+        assert chosen([name, "FILE", "--flag"]) == name
+        assert options(parser(name), name) == options(every, name)
+    assert chosen(["--help"]) is None and chosen(["inof", "x.c3d"]) is None
