@@ -395,3 +395,17 @@ def test_a_count_of_one_reads_in_the_singular():
     from arms_animation.core.counts import counted
 
     assert [counted(n, "frame") for n in (0, 1, 2)] == ["0 frames", "1 frame", "2 frames"]
+
+
+def test_a_command_built_alone_has_the_options_it_has_among_all():
+    """The command line builds only the command named; its options must not depend on that."""
+    from arms_animation.cli import COMMANDS, chosen, parser
+
+    def options(top, name):
+        return top._subparsers._group_actions[0].choices[name].format_help()
+
+    every = parser()
+    for name in COMMANDS:
+        assert chosen([name, "FILE", "--flag"]) == name
+        assert options(parser(name), name) == options(every, name)
+    assert chosen(["--help"]) is None and chosen(["inof", "x.c3d"]) is None
