@@ -113,6 +113,7 @@ def run(args: argparse.Namespace) -> int | None:
     keep = keep_from(args)
     if args.output_dir:
         return batch.from_args(args, options, keep)
+    batch.check_inputs(options)  # a named file that is missing is refused even where unused
     from ..core.fit import fit
     from ..core.paths import check_output_path, write_atomic
     from ..core.writers.c3d import write_animation

@@ -67,6 +67,8 @@ def test_joints_left_out_have_residual_minus_one(tmp_path, capsys):
     (["--lowpass", "70"], "cut-off"),
     (["--fill-gaps", "-2"], "gap fill"),
     (["--markers", "no-such-set"], "no-such-set"),
+    (["--subject", "no-such-subject.vsk"], "no-such-subject.vsk"),  # named, so checked
+    (["--static", "no-such-static.c3d"], "no-such-static.c3d"),
 ])
 def test_bad_options_are_one_line_and_write_nothing(trial, tmp_path, capsys, extra, words):
     out = tmp_path / "fitted.c3d"
