@@ -146,7 +146,8 @@ def one_frame_take(path) -> None:
     k = slice(100, 101)
     write_animation(path, dataclasses.replace(
         walk, articulations=walk.articulations[k], positions=walk.positions[k],
-        root=walk.root[k], valid=walk.valid[k], first_frame=walk.first_frame + 100, events=()))
+        root=walk.root[k], valid=walk.valid[k], first_frame=walk.first_frame + 100, events=(),
+        source=None))  # a slice of the walk, not the recording: nothing of it to keep
 
 
 def plain_rig(scene, name: str = "Plain"):
