@@ -34,8 +34,8 @@ from .plugin_gait.tree import (
     MODEL_PROGRESSION,
     joint_angles,
     joint_articulation,
+    pelvis_frame,
     tree_angles,
-    tree_frames,
     tree_progression,
 )
 from .skeleton import KINDS, NODES, side
@@ -192,8 +192,7 @@ def progression_frame(articulations: ArrayLike, up: str = MODEL_UP,
                       positions: ArrayLike | None = None) -> np.ndarray:
     """Plug-in Gait's progression frame (3, 3) of a whole motion (the pelvis, thorax, head
     and foot progression angles are measured in it)."""
-    frames = tree_frames(np.asarray(articulations, dtype=float))
-    return tree_progression(frames, _vertical(up),
+    return tree_progression(pelvis_frame(articulations), _vertical(up),
                             None if positions is None else np.asarray(positions, dtype=float))
 
 

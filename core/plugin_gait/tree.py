@@ -69,11 +69,18 @@ def tree_frames(articulations: np.ndarray) -> dict[str, np.ndarray]:
         return {node: _frame_of(turns[:, INDEX[node]], AXES[node]) for node in NODES}
 
 
+def pelvis_frame(articulations: np.ndarray) -> np.ndarray:
+    """``(frames, 3, 3)``: the pelvis's frame alone, from the root's articulation (its turn
+    in the lab): all the progression frame needs, without evaluating the tree."""
+    return _frame_of(np.asarray(articulations, dtype=float)[:, INDEX["back"]], AXES["back"])
+
+
 def _frame_of(q: np.ndarray, axes: np.ndarray) -> np.ndarray:
     """``to_matrix(q) @ axes`` for unit quaternions (frames, 4) and a signed permutation
     ``axes``: each of its columns is one rotated model axis, built alone (a batched
-    product of 3x3 matrices costs several times more)."""
-    w, x, y, z = np.moveaxis(q, -1, 0)
+    product of 3x3 matrices costs several times more). The components are made
+    contiguous first: a node's turns are a strided slice of every node's."""
+    w, x, y, z = np.ascontiguousarray(np.moveaxis(q, -1, 0))
     out = np.empty(q.shape[:-1] + (3, 3))
     for j in range(3):
         k = int(np.argmax(np.abs(axes[:, j])))
@@ -89,7 +96,7 @@ def _frame_of(q: np.ndarray, axes: np.ndarray) -> np.ndarray:
     return out
 
 
-def tree_progression(frames: dict[str, np.ndarray], up: np.ndarray,
+def tree_progression(pelvis: np.ndarray, up: np.ndarray,
                      positions: np.ndarray | None = None) -> np.ndarray:
     """The progression frame (3, 3) by Plug-in Gait's rule, the tree's hips for the ASIS.
 
@@ -97,7 +104,6 @@ def tree_progression(frames: dict[str, np.ndarray], up: np.ndarray,
     0.8 m of it (or without positions) the tree pelvis's facing over the
     middle tenth of the frames decides, as :func:`.segments.progression_axes`.
     """
-    pelvis = frames["back"]
     forward, left = pelvis[..., 0], pelvis[..., 1]
     if positions is None:  # a point that never travels: the facing decides
         lasi, rasi = 1e-3 * left, -1e-3 * left
@@ -122,7 +128,7 @@ def tree_angles(articulations: np.ndarray, up: np.ndarray,
     frames = tree_frames(articulations)
     g = progression
     if g is None:
-        g = tree_progression(frames, np.asarray(up, dtype=float), positions)
+        g = tree_progression(frames["back"], np.asarray(up, dtype=float), positions)
     count = len(frames["back"])
     out: dict[str, np.ndarray] = {}
     with np.errstate(invalid="ignore"):
