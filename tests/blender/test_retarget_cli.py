@@ -107,9 +107,21 @@ def test_the_walk_onto_a_mixamo_fbx_is_recognised_and_moves_as_the_operator_does
 def test_the_walk_onto_a_metarig_in_gltf_is_recognised_and_moves_as_the_operator_does(
         rigify, tmp_path):
     character = tmp_path / "metarig.glb"
-    metarig(location=(0.0, 0.0, 0.0))
-    bpy.ops.export_scene.gltf(filepath=str(character), export_format="GLB")
+    metarig_gltf(character)
     imported_alike(tmp_path, character, "Rigify metarig", "hand.L")
+
+
+def metarig_gltf(path) -> None:
+    """Rigify's human metarig exported to glTF by a Blender of its own, from an empty
+    scene: bpy 4.2's exporter crashes on a scene that earlier tests have worked in."""
+    code = ("import sys, bpy, addon_utils; bpy.ops.wm.read_factory_settings(use_empty=True); "
+            "addon_utils.enable('rigify', default_set=True); "
+            "bpy.ops.object.armature_human_metarig_add(); "
+            "bpy.ops.export_scene.gltf(filepath=sys.argv[1], export_format='GLB'); "
+            "import os; os._exit(0)")  # bpy 4.2 crashes at exit once Rigify was enabled
+    done = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0 and path.stat().st_size, done.stderr
 
 
 def imported_alike(tmp_path, character, bone_map: str, hand: str, *flags: str) -> None:
