@@ -9,38 +9,33 @@ import pytest
 HAVE_BPY = importlib.util.find_spec("bpy") is not None
 
 
-@pytest.fixture
-def scene():
-    """A factory-empty scene with the add-on registered; unregistered afterwards."""
+def _registered(empty: bool):
+    """Blender's factory settings (``empty``: no startup objects) with the add-on registered,
+    the scene yielded; unregistered afterwards."""
     if not HAVE_BPY:
         pytest.skip("bpy is not installed")
     import bpy
 
     import arms_animation
 
-    bpy.ops.wm.read_factory_settings(use_empty=True)
+    bpy.ops.wm.read_factory_settings(use_empty=empty)
     arms_animation.register()
     try:
         yield bpy.context.scene
     finally:
         arms_animation.unregister()
+
+
+@pytest.fixture
+def scene():
+    """A factory-empty scene with the add-on registered; unregistered afterwards."""
+    yield from _registered(empty=True)
 
 
 @pytest.fixture
 def startup():
     """Blender's factory startup scene (its cube, light and camera) with the add-on registered."""
-    if not HAVE_BPY:
-        pytest.skip("bpy is not installed")
-    import bpy
-
-    import arms_animation
-
-    bpy.ops.wm.read_factory_settings()
-    arms_animation.register()
-    try:
-        yield bpy.context.scene
-    finally:
-        arms_animation.unregister()
+    yield from _registered(empty=False)
 
 
 @pytest.fixture
