@@ -2,8 +2,12 @@
 
 Run: ``python benchmarks/export_speed.py``. The animation is the fitted
 Plug-in Gait trial repeated to 100,000 frames (1000 s at 100 Hz: a long
-session). Time is the best of three, wall and CPU (on a shared machine the
-CPU seconds are ours, the wall also waits for a core). Memory is each writer's
+session). Each format is written five times, each time to a new file (as an
+export of a new take): the median wall and CPU seconds (CPU of every thread:
+the writers work on every core) with their range. Beside them: one more write
+over the existing file (ext4 flushes a file renamed over another before the
+rename), and the baseline in the same run, the same bytes written by one
+``write`` call (the disk's part, which no formatter removes). Memory is each writer's
 peak resident memory above the process before it started writing (the
 interpreter, numpy and the animation itself), in a fresh process per format,
 against the file's size. Targets: 1 s; 3x the output.
@@ -16,6 +20,7 @@ our fit of the same trial.
 from __future__ import annotations
 
 import dataclasses
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -26,7 +31,8 @@ import numpy as np
 from timing import best, verdict
 
 FRAMES = 100_000
-FORMATS = ("bvh", "trc", "mot", "csv")
+FORMATS = tuple(sys.argv[1:]) or ("bvh", "trc", "mot", "csv")
+RUNS = 5
 SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "PiG_Motion-FlatFoot-Full.c3d"
 
 
@@ -75,21 +81,50 @@ def memory(kind: str, folder: Path) -> tuple[int, int]:
     return int(result.stdout.split()[-1]), out.stat().st_size
 
 
+def runs(fn, repeats: int = RUNS) -> tuple[list[float], list[float]]:
+    """Wall and CPU seconds (every thread's) of each run."""
+    walls, cpus = [], []
+    for k in range(repeats):
+        wall, cpu = time.perf_counter(), time.process_time()
+        fn(k)
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+    return walls, cpus
+
+
+def spread(values: list[float]) -> str:
+    return f"{statistics.median(values):.2f} ({min(values):.2f}-{max(values):.2f})"
+
+
 def main() -> None:
     animation = long_walk()
-    print(f"{FRAMES} frames ({FRAMES / animation.fps:g} s at {animation.fps:g} Hz)")
-    print(f"{'format':<7}{'wall s':>8}{'CPU s':>8}{'MB':>8}{'peak MB':>9}{'x output':>10}"
-          "  target")
+    print(f"{FRAMES} frames ({FRAMES / animation.fps:g} s at {animation.fps:g} Hz), "
+          f"{RUNS} runs each, a new file each run; median (min-max)")
+    print(f"{'format':<7}{'wall s':>18}{'CPU s':>18}{'overwrite s':>12}{'bytes only s':>13}"
+          f"{'MB':>7}{'peak MB':>9}{'x file':>7}  target")
     with tempfile.TemporaryDirectory() as folder:
+        folder = Path(folder)
         for kind in FORMATS:
-            path = Path(folder) / f"long.{kind}"
             write = writer(kind)
-            wall = best(lambda w=write, p=path: w(p, animation))
-            cpu = best(lambda w=write, p=path: w(p, animation), clock=time.process_time)
-            peak, size = memory(kind, Path(folder))
-            ok = wall <= 1.0 and peak <= 3 * size
-            print(f"{kind:<7}{wall:8.2f}{cpu:8.2f}{size / 1e6:8.1f}{peak / 1e6:9.1f}"
-                  f"{peak / size:10.2f}  {verdict(ok)}")
+
+            def fresh(k: int, kind=kind, write=write) -> None:
+                path = folder / f"run{k}.{kind}"
+                write(path, animation)
+                path.unlink()
+
+            walls, cpus = runs(fresh)
+            path = folder / f"long.{kind}"
+            write(path, animation)
+            overwrite = min(runs(lambda k, p=path, w=write: w(p, animation))[0])
+            data = path.read_bytes()  # the baseline: the same bytes, written by one call
+            floor, _ = runs(lambda k, d=data: (folder / f"raw{k}").write_bytes(d))
+            for extra in folder.glob("raw*"):
+                extra.unlink()
+            peak, size = memory(kind, folder)
+            ok = statistics.median(walls) <= 1.0 and peak <= 3 * size
+            print(f"{kind:<7}{spread(walls):>18}{spread(cpus):>18}{overwrite:12.2f}"
+                  f"{statistics.median(floor):13.2f}{size / 1e6:7.1f}{peak / 1e6:9.1f}"
+                  f"{peak / size:7.2f}  {verdict(ok)}")
 
 
 def ik_against_fit() -> None:

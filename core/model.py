@@ -123,6 +123,22 @@ def _evaluate(articulations, node_offsets, root, with_turns: bool):
     return out, turns
 
 
+def component_major(articulations: np.ndarray) -> np.ndarray:
+    """``(frames, 15, 4)`` articulations as ``(15, 4, frames)``: each component one
+    contiguous row, the layout in which every operation runs over plain 1-D arrays."""
+    return np.ascontiguousarray(np.asarray(articulations, dtype=float).transpose(1, 2, 0))
+
+
+def global_turns(own: np.ndarray) -> np.ndarray:
+    """Each node's global rotation alone, ``(15, 4, frames)``, from the articulations
+    given component-major (:func:`component_major`); no positions are made."""
+    turn: list[tuple[np.ndarray, ...]] = []
+    for i, parent in enumerate(PARENT_INDEX):
+        mine = tuple(own[i])
+        turn.append(mine if parent < 0 else quat.multiply_components(turn[parent], mine))
+    return np.array(turn)
+
+
 def neutral_positions(node_offsets: np.ndarray) -> np.ndarray:
     """``(15, 3)`` positions of the neutral pose (all articulations identity, root at origin)."""
     return positions(quat.identity((1, len(NODES))), node_offsets)[0]

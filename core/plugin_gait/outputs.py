@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .fast import dot
-from .rotations import about_x, about_y, cardan, relative, wrap_once
+from .rotations import Angles, Entries, about_x, about_y, decompose, relative_entries, wrap_once
 
 SIDES = (("left", "L"), ("right", "R"))
 _TERM = re.compile(r"^(?P<pre>-?\d+)?(?P<sign>[+-])?a(?P<index>[012])(?P<post>[+-]\d+)?$")
@@ -93,10 +93,20 @@ LABELS: tuple[str, ...] = tuple(
 ) + tuple(f"{letter}{ABS_ANKLE}" for _, letter in SIDES)
 
 
-def output_angles(output: Output, side: str, parent: np.ndarray, child: np.ndarray) -> np.ndarray:
+def output_angles(output: Output, side: str, parent: np.ndarray, child: np.ndarray,
+                  raw: Angles | None = None) -> np.ndarray:
     """``(frames, 3)`` degrees of one output on one side, from the two segment frames."""
-    raw = cardan(output.sequence, parent, child)
-    raw = _unlocked(output, side, parent, child, raw)
+    return entry_angles(output, side, relative_entries(parent, child), raw)
+
+
+def entry_angles(output: Output, side: str, m: Entries, raw: Angles | None = None
+                 ) -> np.ndarray:
+    """``(frames, 3)`` degrees of one output on one side from the entries ``m`` of
+    parentᵀ · child; ``raw``: their Cardan angles where the caller has them (both sides
+    of a body output read the same two frames)."""
+    if raw is None:
+        raw = decompose(output.sequence, m)
+    raw = _unlocked(output, side, m, raw)
     out = np.empty(raw[0].shape + (3,))
     for k, c in enumerate(output.signs(side)):
         value = np.degrees(raw[c.index])
@@ -106,14 +116,17 @@ def output_angles(output: Output, side: str, parent: np.ndarray, child: np.ndarr
             value = wrap_once(value + c.offset)
         out[..., k] = value
     # a negated angle of exactly 180 reads -180: Nexus's range is (-180, 180]
-    return np.where(out == -180.0, 180.0, out)
+    out[out == -180.0] = 180.0
+    return out
 
 
-# |sin| of the middle angle above this is the gimbal lock: within 0.001 degrees of +-90
+# |sin| of the middle angle above this is the gimbal lock: within 0.001 degrees of +-90;
+# the middle angle comes from arcsin, so the same test reads on the angle itself
 _LOCK = 1.0 - 1e-10
+_LOCK_ANGLE = float(np.arcsin(_LOCK))
 
 
-def _unlocked(output: Output, side: str, parent: np.ndarray, child: np.ndarray, raw):
+def _unlocked(output: Output, side: str, m: Entries, raw: Angles) -> Angles:
     """The Cardan angles with a reading chosen where the middle one is at +-90 degrees.
 
     There the first and third axes coincide and only their sum (or difference)
@@ -122,18 +135,18 @@ def _unlocked(output: Output, side: str, parent: np.ndarray, child: np.ndarray, 
     the shoulder's globe angles do at their pole. Markers never land exactly
     on it; the tree's neutral arm (shoulder flexion 90) does.
     """
-    lock = np.abs(np.sin(raw[1])) > _LOCK
+    lock = np.abs(raw[1]) > _LOCK_ANGLE
     if not lock.any():
         return raw
     first = next(c for c in output.signs(side) if c.index == 0)
     a = np.radians(-first.offset * first.sign)
-    shape = lock.shape + (3, 3)
-    m = relative(np.broadcast_to(parent, shape)[lock], np.broadcast_to(child, shape)[lock])
+    whole = np.stack([np.stack([np.broadcast_to(m(i, j), lock.shape)[lock] for j in range(3)],
+                               axis=-1) for i in range(3)], axis=-2)  # M where locked
     if output.sequence == "XYZ":  # Rx(-a) M = Ry(b) Rz(c)
-        n = np.swapaxes(about_x(a), -1, -2) @ m
+        n = np.swapaxes(about_x(a), -1, -2) @ whole
         c = np.arctan2(n[..., 1, 0], n[..., 1, 1])
     else:  # YXZ: Ry(-a) M = Rx(b) Rz(c)
-        n = np.swapaxes(about_y(a), -1, -2) @ m
+        n = np.swapaxes(about_y(a), -1, -2) @ whole
         c = np.arctan2(-n[..., 0, 1], n[..., 0, 0])
     first_angle, third = np.array(raw[0], dtype=float), np.array(raw[2], dtype=float)
     first_angle[lock], third[lock] = a, c
@@ -142,7 +155,11 @@ def _unlocked(output: Output, side: str, parent: np.ndarray, child: np.ndarray, 
 
 def abs_ankle_angle(tibia: np.ndarray, foot: np.ndarray) -> np.ndarray:
     """``(frames, 3)`` degrees: (asin(-z_tibia · z_foot), 0, 0), the foot's own frame as used."""
-    along = np.clip(dot(tibia[..., 2], foot[..., 2]), -1.0, 1.0)
-    first = np.degrees(np.arcsin(-along))
+    return abs_ankle_of(dot(tibia[..., 2], foot[..., 2]))
+
+
+def abs_ankle_of(along: np.ndarray) -> np.ndarray:
+    """``abs_ankle_angle`` from ``z_tibia · z_foot``."""
+    first = np.degrees(np.arcsin(-np.clip(along, -1.0, 1.0)))
     zeros = np.where(np.isnan(first), np.nan, 0.0)
     return np.stack((first, zeros, zeros), axis=-1)

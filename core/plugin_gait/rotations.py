@@ -73,16 +73,26 @@ def xyz(m: np.ndarray) -> np.ndarray:
     return np.stack(_xyz(lambda i, j: m[..., i, j]), axis=-1)
 
 
-def cardan(sequence: str, parent: np.ndarray, child: np.ndarray) -> Angles:
-    """The Cardan angles (radians, three arrays) of ``parentᵀ · child`` in ``sequence``.
+Entries = Callable[[int, int], np.ndarray]  # (i, j) -> that entry of a rotation, every frame
 
-    ``sequence`` is "YXZ" or "XYZ". Only the five entries each sequence reads
-    are computed (the whole product would cost more than the angles).
-    """
-    decompose = {"YXZ": _yxz, "XYZ": _xyz}[sequence]
-    # entry (i, j): the parent's axis i dotted with the child's axis j (a copy into a
-    # frames-last layout costs more than the strided reads it would save)
-    return decompose(lambda i, j: dot(parent[..., :, i], child[..., :, j]))
+
+def relative_entries(parent: np.ndarray, child: np.ndarray) -> Entries:
+    """The entries of ``parentᵀ · child`` one at a time: (i, j) is the parent's axis i
+    dotted with the child's axis j (a copy into a frames-last layout costs more than the
+    strided reads it would save)."""
+    return lambda i, j: dot(parent[..., :, i], child[..., :, j])
+
+
+def decompose(sequence: str, m: Entries) -> Angles:
+    """The Cardan angles (radians, three arrays) in ``sequence`` ("YXZ" or "XYZ") of the
+    rotation whose entries ``m`` gives: only the five entries each sequence reads are made
+    (the whole product would cost more than the angles)."""
+    return {"YXZ": _yxz, "XYZ": _xyz}[sequence](m)
+
+
+def cardan(sequence: str, parent: np.ndarray, child: np.ndarray) -> Angles:
+    """The Cardan angles (radians, three arrays) of ``parentᵀ · child`` in ``sequence``."""
+    return decompose(sequence, relative_entries(parent, child))
 
 
 SEQUENCES = ("YXZ", "XYZ")

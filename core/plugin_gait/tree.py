@@ -19,10 +19,19 @@ import numpy as np
 
 from .. import quaternion as quat
 from ..leaves import SOURCES as LEAF_SOURCES
-from ..model import evaluate
-from ..skeleton import INDEX, NODES, side
-from .outputs import ABS_ANKLE, OUTPUTS, SIDES, Output, abs_ankle_angle, output_angles
-from .rotations import about_x, about_y, about_z
+from ..model import component_major, global_turns
+from ..skeleton import INDEX, PARENTS, side
+from .outputs import (
+    ABS_ANKLE,
+    BODY_SEGMENTS,
+    OUTPUTS,
+    SIDES,
+    Output,
+    abs_ankle_of,
+    entry_angles,
+    output_angles,
+)
+from .rotations import Entries, about_x, about_y, about_z, decompose, relative_entries
 from .segments import progression_axes
 
 _E = np.eye(3)
@@ -61,27 +70,20 @@ def segment_node(segment: str, side_: str) -> str:
     return SEGMENT_NODES[segment].format(side_)
 
 
-def tree_frames(articulations: np.ndarray) -> dict[str, np.ndarray]:
-    """node -> ``(frames, 3, 3)``: the Plug-in Gait frame of the segment that node turns."""
-    articulations = np.asarray(articulations, dtype=float)
-    with np.errstate(invalid="ignore"):
-        _, turns = evaluate(articulations, np.zeros((len(NODES), 3)))
-        return {node: _frame_of(turns[:, INDEX[node]], AXES[node]) for node in NODES}
-
-
 def pelvis_frame(articulations: np.ndarray) -> np.ndarray:
     """``(frames, 3, 3)``: the pelvis's frame alone, from the root's articulation (its turn
     in the lab): all the progression frame needs, without evaluating the tree."""
-    return _frame_of(np.asarray(articulations, dtype=float)[:, INDEX["back"]], AXES["back"])
+    q = np.asarray(articulations, dtype=float)[:, INDEX["back"]]
+    return _frame_of(np.ascontiguousarray(q.T), AXES["back"])
 
 
 def _frame_of(q: np.ndarray, axes: np.ndarray) -> np.ndarray:
-    """``to_matrix(q) @ axes`` for unit quaternions (frames, 4) and a signed permutation
-    ``axes``: each of its columns is one rotated model axis, built alone (a batched
-    product of 3x3 matrices costs several times more). The components are made
-    contiguous first: a node's turns are a strided slice of every node's."""
-    w, x, y, z = np.ascontiguousarray(np.moveaxis(q, -1, 0))
-    out = np.empty(q.shape[:-1] + (3, 3))
+    """``to_matrix(q) @ axes`` for unit quaternions given component-major ``(4, frames)``
+    and a signed permutation ``axes``: each of its columns is one rotated model axis,
+    built alone (a batched product of 3x3 matrices costs several times more). The frame
+    is stored frames-last, so each entry the angles read is one contiguous row."""
+    w, x, y, z = q
+    store = np.empty((3, 3) + q.shape[1:])
     for j in range(3):
         k = int(np.argmax(np.abs(axes[:, j])))
         s = axes[k, j]
@@ -92,8 +94,8 @@ def _frame_of(q: np.ndarray, axes: np.ndarray) -> np.ndarray:
         else:
             column = (2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y))
         for i in range(3):
-            np.multiply(column[i], s, out=out[..., i, j])
-    return out
+            np.multiply(column[i], s, out=store[i, j])
+    return np.moveaxis(store, (0, 1), (-2, -1))
 
 
 def tree_progression(pelvis: np.ndarray, up: np.ndarray,
@@ -124,29 +126,75 @@ def tree_angles(articulations: np.ndarray, up: np.ndarray,
     ``(frames, 15, 3)`` metres, for the progression frame's walk;
     ``progression``: that frame (3, 3) where it was found on the whole motion
     (these frames being a block of it).
+
+    Two neighbouring segments' relative turn is one node's articulation between
+    the two fixed turns of :data:`AXES`, so an output's entries are read off
+    that articulation alone; the progression's outputs take the child's turn in
+    the lab.
     """
-    frames = tree_frames(articulations)
-    g = progression
-    if g is None:
-        g = tree_progression(frames["back"], np.asarray(up, dtype=float), positions)
-    count = len(frames["back"])
+    own = component_major(articulations)
     out: dict[str, np.ndarray] = {}
     with np.errstate(invalid="ignore"):
+        turns = global_turns(own)
+        g = progression
+        if g is None:
+            g = tree_progression(_frame_of(turns[0], AXES["back"]),
+                                 np.asarray(up, dtype=float), positions)
         for output in OUTPUTS:
+            body = {output.parent, output.child} <= set(BODY_SEGMENTS)
+            raw = None  # a body output's two sides read the same two frames: one decomposition
             for side_, letter in SIDES:
-                parent, child = (_frame(frames, g, name, side_, count)
-                                 for name in (output.parent, output.child))
-                out[output.label(letter)] = output_angles(output, side_, parent, child) + 0.0
-        for side_, letter in SIDES:
-            out[f"{letter}{ABS_ANKLE}"] = abs_ankle_angle(frames[f"{side_}_knee"],
-                                                          frames[f"{side_}_ankle"])
+                m = _entries(output, side_, own, turns, g)
+                if body and raw is None:
+                    raw = decompose(output.sequence, m)
+                out[output.label(letter)] = entry_angles(output, side_, m, raw) + 0.0
+        ankle = next(output for output in OUTPUTS if output.name == "Ankle")
+        for side_, letter in SIDES:  # z_tibia . z_foot: the ankle's entry (2, 2)
+            out[f"{letter}{ABS_ANKLE}"] = abs_ankle_of(_entries(ankle, side_, own, turns, g)(2, 2))
     return out
 
 
-def _frame(frames, g, name: str, side_: str, count: int) -> np.ndarray:
-    if name == "progression":
-        return np.broadcast_to(g, (count, 3, 3))
-    return frames[segment_node(name, side_)]
+def _entries(output: Output, side_: str, own: np.ndarray, turns: np.ndarray,
+             g: np.ndarray) -> Entries:
+    """The entries of parentᵀ · child of one output, from component-major articulations
+    ``own`` and global turns ``turns`` (15, 4, frames)."""
+    child = segment_node(output.child, side_)
+    if output.parent == "progression":
+        frame = _frame_of(turns[INDEX[child]], AXES[child])
+        return relative_entries(np.broadcast_to(g, frame.shape), frame)
+    parent = segment_node(output.parent, side_)
+    if PARENTS[INDEX[child]] == parent:  # M = Aᵀ R(q_child) B
+        return _turn_entries(own[INDEX[child]], AXES[parent], AXES[child], False)
+    if PARENTS[INDEX[parent]] == child:  # M = Aᵀ R(q_parent)ᵀ B
+        return _turn_entries(own[INDEX[parent]], AXES[parent], AXES[child], True)
+    raise ValueError(f"{output.name}: {parent} and {child} are not neighbours in the tree")
+
+
+def _turn_entries(q: np.ndarray, a: np.ndarray, b: np.ndarray, transposed: bool) -> Entries:
+    """The entries of ``aᵀ R(q) b`` (of ``aᵀ R(q)ᵀ b``), ``a`` and ``b`` signed
+    permutations: each is one entry of R(q), signed, made from the four components."""
+    def entry(i: int, j: int) -> np.ndarray:
+        row, column = _one(a[:, i]), _one(b[:, j])
+        sign = a[row, i] * b[column, j]
+        value = _rotation_entry(q, column, row) if transposed else _rotation_entry(q, row, column)
+        return value if sign > 0 else -value
+    return entry
+
+
+def _one(column: np.ndarray) -> int:
+    return int(np.argmax(np.abs(column)))
+
+
+def _rotation_entry(q: np.ndarray, row: int, column: int) -> np.ndarray:
+    """``R(q)[row, column]`` of unit quaternions given component-major ``(4, frames)``."""
+    w, v = q[0], q[1:]
+    if row == column:
+        a, b = (v[n] for n in range(3) if n != row)
+        return 1.0 - 2.0 * (a * a + b * b)
+    other = 3 - row - column
+    if (row, column) in ((1, 0), (0, 2), (2, 1)):
+        return 2.0 * (v[row] * v[column] + w * v[other])
+    return 2.0 * (v[row] * v[column] - w * v[other])
 
 
 # --- one joint's key: the output its articulation alone decides -----------------------------

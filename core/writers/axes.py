@@ -23,6 +23,7 @@ from ..counts import counted
 from ..errors import ArmsAnimationError
 from ..pipeline import Animation
 from ..skeleton import LABELS, NODES
+from .parallel import in_order
 from .text import BLOCK
 
 SEQUENCE = "YZX"
@@ -89,9 +90,11 @@ class FileMotion:
         last_root = root[int(np.argmax(root_good))] @ self.lab.T if root_good.any() \
             else np.zeros(3)
         previous = None  # the last row written: the outer angles continue from it
-        for start in range(0, a.frames, size):
+        starts = range(0, a.frames, size)
+        turned = in_order(lambda start: self._angles(start, min(start + size, a.frames)),
+                          starts)
+        for start, angles in zip(starts, turned, strict=True):
             stop = min(start + size, a.frames)
-            angles = self._angles(start, stop)
             ok = good[start:stop]
             for joint in np.nonzero(~ok.all(axis=0))[0]:
                 angles[:, joint], last[joint] = _carry(angles[:, joint], ok[:, joint],

@@ -10,6 +10,7 @@ import with its default settings puts every joint where the fit put it.
 from __future__ import annotations
 
 import os
+from itertools import chain
 
 import numpy as np
 
@@ -17,6 +18,7 @@ from ..pipeline import Animation
 from ..skeleton import CHILDREN, INDEX, NODES
 from . import text
 from .axes import MODEL_TO_FILE, FileMotion, file_motion
+from .parallel import in_order
 from .stream import write_blocks
 
 CHANNELS = "Yrotation Zrotation Xrotation"
@@ -46,9 +48,12 @@ def chunks(animation: Animation, motion: FileMotion):
     yield hierarchy(motion.offsets, animation.stature).encode("ascii")
     yield (f"MOTION\nFrames: {animation.frames}\n"
            f"Frame Time: {1.0 / animation.fps:.9f}\n").encode("ascii")
-    for block in motion.blocks():
+
+    def block_text(block) -> list[bytes]:
         values = np.concatenate((block.root, block.angles.reshape(-1, 3 * len(NODES))), axis=1)
-        yield text.rows(values, DECIMALS, b" ")
+        return text.pieces(values, DECIMALS, b" ")
+
+    yield from chain.from_iterable(in_order(block_text, motion.blocks()))
 
 
 def hierarchy(offsets: np.ndarray, stature: float) -> str:

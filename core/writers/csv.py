@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
+from itertools import chain
 
 import numpy as np
 
@@ -20,6 +21,7 @@ from ..pipeline import Animation
 from ..skeleton import LABELS
 from . import text
 from .names import extra_markers
+from .parallel import in_order
 from .stream import write_blocks
 
 POSITION_DECIMALS = 4  # mm
@@ -48,14 +50,28 @@ def write_csv(path: str | os.PathLike, animation: Animation,
 
 def _chunks(header, animation, extra, decimals, progression):
     yield (",".join(header) + "\n").encode("ascii")
-    for start in range(0, animation.frames, text.BLOCK):
+
+    columns = len(decimals)
+    points = 3 * (len(LABELS) + (0 if extra is None else extra.shape[1]))
+
+    def table(start: int) -> np.ndarray:
         stop = min(start + text.BLOCK, animation.frames)
-        points = np.array(animation.positions[start:stop], dtype=float)
-        if animation.valid is not None:
-            points[~animation.valid[start:stop]] = np.nan
-        parts = [points] if extra is None else [points, extra[start:stop]]
-        centres = np.concatenate(parts, axis=1).reshape(stop - start, -1) * 1000.0
-        angles = animation_angles(animation, slice(start, stop), progression)
+        values = np.empty((stop - start, columns))  # filled in place: no joined copies
         number = animation.first_frame + np.arange(start, stop)
-        yield text.rows(np.column_stack([number, (number - 1) / animation.fps, centres,
-                                         *angles.values()]), decimals, b",")
+        values[:, 0] = number
+        values[:, 1] = (number - 1) / animation.fps
+        centres = values[:, 2:2 + points].reshape(stop - start, -1, 3)
+        centres[:, :len(LABELS)] = animation.positions[start:stop]
+        if extra is not None:
+            centres[:, len(LABELS):] = extra[start:stop]
+        if animation.valid is not None:
+            centres[:, :len(LABELS)][~animation.valid[start:stop]] = np.nan
+        centres *= 1000.0
+        angles = animation_angles(animation, slice(start, stop), progression)
+        values[:, 2 + points:] = np.concatenate(list(angles.values()), axis=1)
+        return values
+
+    # the angles (many short numpy calls) in this thread, the text on the other cores
+    tables = map(table, range(0, animation.frames, text.BLOCK))
+    yield from chain.from_iterable(
+        in_order(lambda values: text.pieces(values, decimals, b","), tables))

@@ -10,6 +10,7 @@ are pure) cannot be written and is said in a warning.
 from __future__ import annotations
 
 import os
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,7 @@ from ..skeleton import INDEX, LABELS
 from . import text
 from .axes import file_motion
 from .coordinates import HINGES, coordinates
+from .parallel import in_order
 from .stream import write_blocks
 
 DECIMALS = 6
@@ -44,7 +46,8 @@ def write_mot(path: str | os.PathLike, animation: Animation) -> tuple[str, ...]:
 def _chunks(header: str, animation: Animation, motion, columns, off: set[str]):
     yield header.encode("ascii")
     hinges = [INDEX[h] for h in HINGES]
-    for block in motion.blocks():
+
+    def block_text(block) -> list[bytes]:
         for h in hinges:
             if np.abs(block.angles[:, h, :2]).max() > OFF_AXIS:
                 off.add(LABELS[h])
@@ -54,4 +57,6 @@ def _chunks(header: str, animation: Animation, motion, columns, off: set[str]):
         for k, c in enumerate(columns, start=1):
             values[:, k] = block.root[:, c.column] if c.kind == "translation" \
                 else block.angles[:, INDEX[c.node], c.column]
-        yield text.rows(values, DECIMALS, b"\t")
+        return text.pieces(values, DECIMALS, b"\t")
+
+    yield from chain.from_iterable(in_order(block_text, motion.blocks()))

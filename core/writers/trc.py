@@ -14,18 +14,20 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
 
 from .. import quaternion as quat
-from ..model import evaluate
+from ..model import component_major, global_turns
 from ..pipeline import Animation
 from ..skeleton import LABELS
 from . import text
 from .axes import file_motion
 from .coordinates import axis_markers
 from .names import extra_markers
+from .parallel import in_order
 from .stream import write_blocks
 
 DECIMALS = 4  # 0.1 micrometre in mm: far below any marker's noise
@@ -52,10 +54,11 @@ def axis_points(animation: Animation, start: int = 0, stop: int | None = None) -
     span = slice(start, stop)
     art = np.array(animation.articulations[span], dtype=float)
     art[~np.isfinite(art).all(axis=2)] = (1.0, 0.0, 0.0, 0.0)
-    _, turns = evaluate(art, animation.offsets)
     nodes = [node for _, node, _ in axis_markers()]
-    places = np.array([place for _, _, place in axis_markers()])
-    points = animation.positions[span][:, nodes] + quat.rotate(turns[:, nodes], places)
+    places = np.array([place for _, _, place in axis_markers()]).T[..., None]  # (3, m, 1)
+    turns = global_turns(component_major(art))[nodes].transpose(1, 0, 2)  # (4, markers, n)
+    points = np.stack(quat.rotate_components(turns, places), axis=-1).transpose(1, 0, 2)
+    points += animation.positions[span][:, nodes]
     if animation.valid is not None:
         points[~animation.valid[span][:, nodes]] = np.nan
     return points
@@ -76,7 +79,8 @@ def _chunks(name: str, animation: Animation, motion, labels: list[str], extra):
     yield ("\n".join(header) + "\n").encode("utf-8")
     decimals = [0, 6] + [DECIMALS] * (3 * count)
     lab = motion.lab
-    for start in range(0, frames, text.BLOCK):  # positions only: no Euler angles to make
+
+    def block(start: int) -> list[bytes]:  # positions only: no Euler angles to make
         stop = min(start + text.BLOCK, frames)
         centres = np.array(animation.positions[start:stop], dtype=float)
         if animation.valid is not None:
@@ -87,4 +91,6 @@ def _chunks(name: str, animation: Animation, motion, labels: list[str], extra):
         points = np.concatenate(parts, axis=1).reshape(stop - start, -1) * 1000.0
         number = animation.first_frame + np.arange(start, stop)
         time = (number - 1) / animation.fps  # the C3D's clock: frame 1 at 0 s
-        yield text.rows(np.column_stack((number, time, points)), decimals, b"\t")
+        return text.pieces(np.column_stack((number, time, points)), decimals, b"\t")
+
+    yield from chain.from_iterable(in_order(block, range(0, frames, text.BLOCK)))
