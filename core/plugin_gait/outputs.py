@@ -107,17 +107,16 @@ def entry_angles(output: Output, side: str, m: Entries, raw: Angles | None = Non
     if raw is None:
         raw = decompose(output.sequence, m)
     raw = _unlocked(output, side, m, raw)
-    out = np.empty(raw[0].shape + (3,))
+    out = np.empty((3,) + np.shape(raw[0]))  # each component one contiguous row
     for k, c in enumerate(output.signs(side)):
-        value = np.degrees(raw[c.index])
+        value = np.degrees(raw[c.index], out=out[k])
         if c.sign < 0:
             np.negative(value, out=value)
         if c.offset:
-            value = wrap_once(value + c.offset)
-        out[..., k] = value
+            out[k] = wrap_once(value + c.offset)
     # a negated angle of exactly 180 reads -180: Nexus's range is (-180, 180]
     out[out == -180.0] = 180.0
-    return out
+    return np.moveaxis(out, 0, -1)
 
 
 # |sin| of the middle angle above this is the gimbal lock: within 0.001 degrees of +-90;
@@ -162,4 +161,4 @@ def abs_ankle_of(along: np.ndarray) -> np.ndarray:
     """``abs_ankle_angle`` from ``z_tibia · z_foot``."""
     first = np.degrees(np.arcsin(-np.clip(along, -1.0, 1.0)))
     zeros = np.where(np.isnan(first), np.nan, 0.0)
-    return np.stack((first, zeros, zeros), axis=-1)
+    return np.moveaxis(np.stack((first, zeros, zeros)), 0, -1)

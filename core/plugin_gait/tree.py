@@ -15,12 +15,14 @@ whose leaves follow Plug-in Gait's feet, hands and head gives their frames back.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from .. import quaternion as quat
 from ..leaves import SOURCES as LEAF_SOURCES
-from ..model import component_major, global_turns
-from ..skeleton import INDEX, PARENTS, side
+from ..model import component_major
+from ..skeleton import INDEX, PARENT_INDEX, PARENTS, side
 from .outputs import (
     ABS_ANKLE,
     BODY_SEGMENTS,
@@ -83,7 +85,7 @@ def _frame_of(q: np.ndarray, axes: np.ndarray) -> np.ndarray:
     built alone (a batched product of 3x3 matrices costs several times more). The frame
     is stored frames-last, so each entry the angles read is one contiguous row."""
     w, x, y, z = q
-    store = np.empty((3, 3) + q.shape[1:])
+    store = np.empty((3, 3) + np.shape(w))
     for j in range(3):
         k = int(np.argmax(np.abs(axes[:, j])))
         s = axes[k, j]
@@ -135,10 +137,10 @@ def tree_angles(articulations: np.ndarray, up: np.ndarray,
     own = component_major(articulations)
     out: dict[str, np.ndarray] = {}
     with np.errstate(invalid="ignore"):
-        turns = global_turns(own)
+        turns = _lab_turns(own)
         g = progression
         if g is None:
-            g = tree_progression(_frame_of(turns[0], AXES["back"]),
+            g = tree_progression(_frame_of(turns(INDEX["back"]), AXES["back"]),
                                  np.asarray(up, dtype=float), positions)
         for output in OUTPUTS:
             body = {output.parent, output.child} <= set(BODY_SEGMENTS)
@@ -154,13 +156,26 @@ def tree_angles(articulations: np.ndarray, up: np.ndarray,
     return out
 
 
-def _entries(output: Output, side_: str, own: np.ndarray, turns: np.ndarray,
-             g: np.ndarray) -> Entries:
+def _lab_turns(own: np.ndarray) -> Callable[[int], tuple[np.ndarray, ...]]:
+    """Node index -> its turn in the lab (w, x, y, z), composed down the tree on first use:
+    the progression's outputs need five nodes' turns, not fifteen."""
+    memo: dict[int, tuple[np.ndarray, ...]] = {}
+
+    def turn(i: int) -> tuple[np.ndarray, ...]:
+        if i not in memo:
+            parent, mine = PARENT_INDEX[i], tuple(own[i])
+            memo[i] = mine if parent < 0 else quat.multiply_components(turn(parent), mine)
+        return memo[i]
+    return turn
+
+
+def _entries(output: Output, side_: str, own: np.ndarray,
+             turns: Callable[[int], tuple[np.ndarray, ...]], g: np.ndarray) -> Entries:
     """The entries of parentᵀ · child of one output, from component-major articulations
-    ``own`` and global turns ``turns`` (15, 4, frames)."""
+    ``own`` (15, 4, frames) and the nodes' turns in the lab."""
     child = segment_node(output.child, side_)
     if output.parent == "progression":
-        frame = _frame_of(turns[INDEX[child]], AXES[child])
+        frame = _frame_of(turns(INDEX[child]), AXES[child])
         return relative_entries(np.broadcast_to(g, frame.shape), frame)
     parent = segment_node(output.parent, side_)
     if PARENTS[INDEX[child]] == parent:  # M = Aᵀ R(q_child) B

@@ -53,25 +53,27 @@ def _chunks(header, animation, extra, decimals, progression):
 
     columns = len(decimals)
     points = 3 * (len(LABELS) + (0 if extra is None else extra.shape[1]))
+    tables = text.Tables(columns)
 
     def table(start: int) -> np.ndarray:
         stop = min(start + text.BLOCK, animation.frames)
-        values = np.empty((stop - start, columns))  # filled in place: no joined copies
+        values = tables.take(stop - start)
         number = animation.first_frame + np.arange(start, stop)
         values[:, 0] = number
         values[:, 1] = (number - 1) / animation.fps
         centres = values[:, 2:2 + points].reshape(stop - start, -1, 3)
-        centres[:, :len(LABELS)] = animation.positions[start:stop]
+        np.multiply(animation.positions[start:stop], 1000.0, out=centres[:, :len(LABELS)])
         if extra is not None:
-            centres[:, len(LABELS):] = extra[start:stop]
+            np.multiply(extra[start:stop], 1000.0, out=centres[:, len(LABELS):])
         if animation.valid is not None:
             centres[:, :len(LABELS)][~animation.valid[start:stop]] = np.nan
-        centres *= 1000.0
         angles = animation_angles(animation, slice(start, stop), progression)
-        values[:, 2 + points:] = np.concatenate(list(angles.values()), axis=1)
+        for column, angle in enumerate(angles.values()):  # a component at a time: its rows
+            for axis in range(3):                          # are contiguous, the table's not
+                values[:, 2 + points + 3 * column + axis] = angle[:, axis]
         return values
 
     # the angles (many short numpy calls) in this thread, the text on the other cores
-    tables = map(table, range(0, animation.frames, text.BLOCK))
+    filled = map(table, range(0, animation.frames, text.BLOCK))
     yield from chain.from_iterable(
-        in_order(lambda values: text.pieces(values, decimals, b","), tables))
+        in_order(lambda values: tables.pieces(values, decimals, b","), filled))

@@ -13,6 +13,7 @@ memory stays a small multiple of one block's text.
 from __future__ import annotations
 
 import functools
+import queue
 from dataclasses import dataclass
 
 import numpy as np
@@ -70,6 +71,35 @@ def pieces(values: np.ndarray, decimals, sep: bytes = b"\t", end: bytes = b"\n"
     layout = _Layout.of(places, sep, end)
     step = max(1, CELLS // max(columns, 1))
     return [_rows(values[start:start + step], layout) for start in range(0, len(values), step)]
+
+
+class Tables:
+    """Blocks of rows to print, ``columns`` wide, each table reused once printed.
+
+    Fresh memory costs the system a page fault every 4 KB: more, on a long
+    export, than filling the table. A table is taken by the thread that fills
+    it and given back by the one that prints it, so as many exist as are in
+    flight at once.
+    """
+
+    def __init__(self, columns: int) -> None:
+        self.columns = columns
+        self._free: queue.SimpleQueue = queue.SimpleQueue()
+
+    def take(self, rows: int) -> np.ndarray:
+        """A table of ``rows`` (at most ``BLOCK``) rows, its values unset."""
+        try:
+            whole = self._free.get_nowait()
+        except queue.Empty:
+            whole = np.empty((BLOCK, self.columns))
+        return whole[:rows]
+
+    def pieces(self, values: np.ndarray, decimals, sep: bytes = b"\t") -> list[bytes]:
+        """``pieces`` of a table this gave, which it then takes back."""
+        out = pieces(values, decimals, sep)
+        if values.base is not None and values.base.shape == (BLOCK, self.columns):
+            self._free.put(values.base)
+        return out
 
 
 @dataclass(frozen=True)

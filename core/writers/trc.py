@@ -80,17 +80,25 @@ def _chunks(name: str, animation: Animation, motion, labels: list[str], extra):
     decimals = [0, 6] + [DECIMALS] * (3 * count)
     lab = motion.lab
 
+    tables = text.Tables(len(decimals))
+
     def block(start: int) -> list[bytes]:  # positions only: no Euler angles to make
         stop = min(start + text.BLOCK, frames)
+        values = tables.take(stop - start)
+        number = animation.first_frame + np.arange(start, stop)
+        values[:, 0] = number
+        values[:, 1] = (number - 1) / animation.fps  # the C3D's clock: frame 1 at 0 s
+        points = values[:, 2:].reshape(stop - start, -1, 3)
         centres = np.array(animation.positions[start:stop], dtype=float)
         if animation.valid is not None:
             centres[~animation.valid[start:stop]] = np.nan
-        parts = [centres @ lab.T, axis_points(animation, start, stop) @ lab.T]
+        parts = [centres, axis_points(animation, start, stop)]
         if extra is not None:
-            parts.append(extra[start:stop] @ lab.T)
-        points = np.concatenate(parts, axis=1).reshape(stop - start, -1) * 1000.0
-        number = animation.first_frame + np.arange(start, stop)
-        time = (number - 1) / animation.fps  # the C3D's clock: frame 1 at 0 s
-        return text.pieces(np.column_stack((number, time, points)), decimals, b"\t")
+            parts.append(extra[start:stop])
+        at = 0
+        for part in parts:  # in the file's axes, in millimetres
+            np.matmul(part, lab.T * 1000.0, out=points[:, at:at + part.shape[1]])
+            at += part.shape[1]
+        return tables.pieces(values, decimals, b"\t")
 
     yield from chain.from_iterable(in_order(block, range(0, frames, text.BLOCK)))
