@@ -361,3 +361,35 @@ def test_hinge_flexion_is_the_limits_flexion(node):
     direction, _ = angles.swing_twist(node, angles.articulation(node, [60, 0, 0]))
     flexion, deviation = angles.hinge_bend(node, direction)
     assert np.isclose(flexion, 60) and np.isclose(deviation, 0)
+
+
+def test_tree_angles_are_the_outputs_of_the_segment_frames_built_in_full():
+    """The tree's angles read each output off one articulation; built the long way (every
+    segment's frame in the lab, R(turn) times its fixed axes, then parentᵀ · child through
+    the markers' own function) they are the same, for any pose."""
+    from arms_animation.core.model import evaluate
+    from arms_animation.core.plugin_gait.outputs import (ABS_ANKLE, OUTPUTS, SIDES,
+                                                         abs_ankle_angle, output_angles)
+    from arms_animation.core.plugin_gait.tree import AXES, segment_node
+
+    rng = np.random.default_rng(11)
+    q = rng.normal(size=(200, len(skeleton.NODES), 4))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    g = quat.to_matrix(aa(Z, 30.0))  # a progression frame walking off the lab's axes
+    fast = angles.clinical_angles(q, progression=g)
+    _, turns = evaluate(q, np.zeros((len(skeleton.NODES), 3)))
+
+    def frame(segment, side):
+        if segment == "progression":
+            return np.broadcast_to(g, (len(q), 3, 3))
+        node = segment_node(segment, side)
+        return quat.to_matrix(turns[:, skeleton.INDEX[node]]) @ AXES[node]
+
+    for output in OUTPUTS:
+        for side, letter in SIDES:
+            slow = output_angles(output, side, frame(output.parent, side),
+                                 frame(output.child, side))
+            assert same_angles(fast[output.label(letter)], slow, atol=1e-9), output.label(letter)
+    for side, letter in SIDES:
+        slow = abs_ankle_angle(frame("tibia", side), frame("foot", side))
+        assert np.allclose(fast[f"{letter}{ABS_ANKLE}"], slow, atol=1e-9)

@@ -259,6 +259,24 @@ def test_a_number_too_large_for_the_text_is_refused_in_words():
         rows(np.array([[1e8]]), 0)
 
 
+def test_a_bad_value_in_a_late_block_leaves_no_file_behind(tmp_path):
+    """The blocks are printed on several threads at once: a value too large in the last
+    of them is refused in words all the same, and nothing is left in the folder."""
+    from arms_animation.core.errors import ArmsAnimationError
+    from arms_animation.core.writers.text import BLOCK
+
+    base = build("lifting")
+    repeats = -(-3 * BLOCK // base.frames)
+    positions = np.tile(base.positions, (repeats, 1, 1))
+    positions[-1, 0] = 1e5  # metres: 1e8 mm, past what the text takes
+    long = dataclasses.replace(base, articulations=np.tile(base.articulations, (repeats, 1, 1)),
+                               positions=positions)
+    for writer in (write_csv, write_trc):
+        with pytest.raises(ArmsAnimationError, match="too large to write"):
+            writer(tmp_path / "long.out", long)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_turning_walk_keeps_its_heading_continuous(tmp_path):
     from arms_animation.core import quaternion as quat
     from arms_animation.core.model import positions

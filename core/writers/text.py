@@ -4,10 +4,11 @@ Python's ``%`` formatting costs about half a microsecond a number, so 100,000
 frames of 48 numbers would take seconds. Here each number becomes a 16-byte
 slot, two 64-bit words read from tables: the sign and whole digits
 right-aligned in the first, the point, the decimals and the separator in the
-second. The bytes a number does not use hold a pad byte, which one pass
-deletes. The text is what ``'%.{d}f' % value`` gives (but never ``-0``); a
-non-finite value is an empty field. Writers call ``rows`` block by block, so
-memory stays a small multiple of one block's text.
+second. The bytes a number does not use hold a pad byte, which one numpy pass
+deletes (``bytes.translate`` is as fast but holds Python's lock, and the
+writers print on every core). The text is what ``'%.{d}f' % value`` gives (but
+never ``-0``); a non-finite value is an empty field. Writers print block by
+block, so memory stays a small multiple of one block's text.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ MAX_DECIMALS = 6
 LIMIT = 1e7  # whole parts have at most seven digits
 PAD = b"\0"  # a byte no number's text holds: the unused bytes of a slot, deleted at the end
 
+
 @dataclass(frozen=True)
 class _Tables:
     """Little-endian words of text keyed by the digits they spell (``PAD`` where unused)."""
@@ -36,8 +38,10 @@ class _Tables:
     point: dict[int, np.ndarray]  # decimals 1-4 -> u8, f < 10**d: "." and d digits
     tail: dict[int, np.ndarray]  # 1-3 -> u8, f < 10**k: k digits in bytes 4-6
 
+
 def _words(texts: list[bytes], width: int = 8) -> np.ndarray:
     return np.frombuffer(b"".join(t.ljust(width, PAD) for t in texts), dtype="<u8")
+
 
 @functools.cache
 def _tables() -> _Tables:
@@ -51,6 +55,7 @@ def _tables() -> _Tables:
     tail = {k: _words([PAD * 4 + b"%0*d" % (k, f) for f in range(10 ** k)]) for k in (1, 2, 3)}
     return _Tables(_words(whole), _words(high), _words(low), point, tail)
 
+
 def rows(values: np.ndarray, decimals, sep: bytes = b"\t", end: bytes = b"\n") -> bytes:
     """Each row of ``values`` (rows, columns) as one line; ``decimals`` (0-6) per column.
 
@@ -62,9 +67,9 @@ def rows(values: np.ndarray, decimals, sep: bytes = b"\t", end: bytes = b"\n") -
 
 def pieces(values: np.ndarray, decimals, sep: bytes = b"\t", end: bytes = b"\n"
            ) -> list[bytes]:
-    """``rows`` as the pieces a writer writes one after the other, a few thousand
-    numbers each: every working array stays in the cache, and none is large enough
-    to be a fresh mapping of memory (whose pages the system would zero every time)."""
+    """``rows`` as the pieces a writer writes one after the other, some ten thousand
+    numbers each: every working array stays in the cache, and no copy of the whole
+    block's text is made to join them."""
     values = np.asarray(values, dtype=float)
     columns = values.shape[1]
     places = np.broadcast_to(np.asarray(decimals, dtype=np.int64), (columns,))
@@ -127,6 +132,7 @@ class _Layout:
                 start = column
         return _Layout(places, 10.0 ** places, byte << (np.uint64(8) * at), tuple(runs))
 
+
 def _rows(values: np.ndarray, layout: _Layout) -> bytes:
     t = _tables()
     finite = np.isfinite(values)
@@ -167,6 +173,7 @@ def _rows(values: np.ndarray, layout: _Layout) -> bytes:
     flat = slots.view(np.uint8).reshape(-1)
     return flat[flat != PAD[0]].tobytes()  # numpy lets go of the lock: bytes.translate does not
 
+
 def _wide(whole: np.ndarray, negative: np.ndarray, t: _Tables) -> np.ndarray:
     """The first word of whole parts that may reach ten thousand (to ten million)."""
     high = np.floor(whole / 10000.0)
@@ -174,6 +181,7 @@ def _wide(whole: np.ndarray, negative: np.ndarray, t: _Tables) -> np.ndarray:
     has_high = high > 0
     big = t.high.take((high + 1000.0 * negative).astype(np.intp), mode="clip") | t.low[low]
     return np.where(has_high, big, t.whole.take(low + 10000 * negative, mode="clip"))
+
 
 def _decimals(scaled: np.ndarray, whole: np.ndarray, d: int, t: _Tables) -> np.ndarray:
     """The second word without its separator: the point and ``d`` decimals (none at 0)."""
