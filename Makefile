@@ -76,6 +76,7 @@ benchmark: $(VENV)/.installed
 	$(PY) benchmarks/info_speed.py
 	$(PY) benchmarks/refine_cost.py
 	$(PY) benchmarks/viewer_speed.py
+	$(PY) benchmarks/export_speed.py
 
 clean:
 	rm -rf $(OUT) build dist wheels

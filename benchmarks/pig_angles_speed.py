@@ -2,12 +2,14 @@
 
 Run: ``python benchmarks/pig_angles_speed.py``. The Plug-in Gait motion trial
 (315 frames) tiled to 100,000 frames; the target is at most 1 s. Then the
-trial read, fitted and written with and without the angles (target: at most
-1.3 times). Prints wall-clock and CPU times (best of 5) and the verdicts; no asserts.
+trial read, fitted and written with and without the angles, in interleaved
+pairs (target: the median ratio at most 1.3 times). Prints wall-clock and CPU
+times (best of 5), the ratio's median and range, and the verdicts; no asserts.
 """
 
 from __future__ import annotations
 
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -28,6 +30,7 @@ from arms_animation.core.plugin_gait import (
 TRIAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "PiG_Motion-FlatFoot-Full.c3d"
 TARGET = 1.0  # seconds for 100,000 frames
 FIT_RATIO = 1.3  # the whole fit with the angles, against the fit without them
+PAIRS = 15
 
 
 def fit_and_write(options: FitOptions, target: Path) -> None:
@@ -55,13 +58,19 @@ def main() -> None:
         print(line)
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "fitted.c3d"
-        plain = best(lambda: fit_and_write(FitOptions(), out), 5, clock=time.process_time)
-        angles = best(lambda: fit_and_write(FitOptions(angles=True), out), 5,
-                      clock=time.process_time)
-    print(f"read + fit + write the trial: {plain * 1e3:.0f} ms CPU, with the angles "
-          f"{angles * 1e3:.0f} ms: {angles / plain:.2f}x; target <= {FIT_RATIO:g}x: "
-          f"{verdict(angles <= FIT_RATIO * plain)}")
-
+        plain, angles = [], []
+        for _ in range(PAIRS):  # interleaved, so a slow spell of the machine hits both
+            for options, times in ((FitOptions(), plain), (FitOptions(angles=True), angles)):
+                start = time.process_time()
+                fit_and_write(options, out)
+                times.append(time.process_time() - start)
+    ratios = [a / p for a, p in zip(angles, plain, strict=True)]
+    ratio = statistics.median(ratios)
+    print(f"read + fit + write the trial, {PAIRS} interleaved pairs: "
+          f"{statistics.median(plain) * 1e3:.0f} ms CPU, with the angles "
+          f"{statistics.median(angles) * 1e3:.0f} ms: {ratio:.2f}x "
+          f"({min(ratios):.2f}-{max(ratios):.2f}); target <= {FIT_RATIO:g}x: "
+          f"{verdict(ratio <= FIT_RATIO)}")
 
 if __name__ == "__main__":
     main()
