@@ -368,8 +368,13 @@ def test_tree_angles_are_the_outputs_of_the_segment_frames_built_in_full():
     segment's frame in the lab, R(turn) times its fixed axes, then parentᵀ · child through
     the markers' own function) they are the same, for any pose."""
     from arms_animation.core.model import evaluate
-    from arms_animation.core.plugin_gait.outputs import (ABS_ANKLE, OUTPUTS, SIDES,
-                                                         abs_ankle_angle, output_angles)
+    from arms_animation.core.plugin_gait.outputs import (
+        ABS_ANKLE,
+        OUTPUTS,
+        SIDES,
+        abs_ankle_angle,
+        output_angles,
+    )
     from arms_animation.core.plugin_gait.tree import AXES, segment_node
 
     rng = np.random.default_rng(11)

@@ -315,3 +315,34 @@ def test_the_recording_streamed_in_many_blocks_is_the_same_file(pig_fits, tmp_pa
 def test_keep_options_are_checked():
     with pytest.raises(ArmsAnimationError, match="must be true or false"):
         KeepOptions(recording="yes")
+
+
+def _group(path, group: str) -> dict:
+    """A group's parameters as ezc3d reads them: name -> the values, flat."""
+    parameters = ezc3d.c3d(str(path))["parameters"]
+    if group not in parameters:
+        return {}
+    return {name: [v.strip() if isinstance(v, str) else float(v)
+                   for v in np.ravel(p["value"])]
+            for name, p in parameters[group].items() if name != "__METADATA__"}
+
+
+def test_the_subject_and_its_measurements_survive_the_fit(pig_fits):
+    """SUBJECTS, PROCESSING (the subject's measurements) and EVENT_CONTEXT come over whole,
+    as ezc3d, the c3d package and our reader see them; MANUFACTURER (who made the file)
+    and Nexus' ANALYSIS (the trial's gait parameters, an output) do not, by default."""
+    out = pig_fits["default"]
+    for group in ("SUBJECTS", "PROCESSING", "EVENT_CONTEXT"):
+        was = _group(PIG, group)
+        assert len(was) >= 3, group
+        assert _group(out, group) == was, group
+    assert read_c3d(out).parameter("SUBJECTS", "NAMES") == \
+        read_c3d(PIG).parameter("SUBJECTS", "NAMES")
+    with open(out, "rb") as handle:
+        body_mass = c3d.Reader(handle).get("PROCESSING:BODYMASS").float_value
+    assert body_mass == pytest.approx(_group(PIG, "PROCESSING")["Bodymass"][0])
+    assert _group(out, "MANUFACTURER") == {} and _group(PIG, "MANUFACTURER")
+    assert _group(out, "ANALYSIS") == {} and _group(PIG, "ANALYSIS")
+    assert _group(pig_fits["outputs"], "ANALYSIS") == _group(PIG, "ANALYSIS")
+    assert _group(pig_fits["none"], "SUBJECTS") == {}
+    assert btk_warnings(out) == [] and btk_warnings(pig_fits["outputs"]) == []

@@ -25,6 +25,10 @@ from .data import raw_frames, validity
 from .format import C3DStructure
 
 GROUPS = ("ANALOG", "FORCE_PLATFORM")  # copied record by record (ANALOG:USED is the writer's)
+# Groups the writer makes itself or that say who made the file, never copied from another:
+# the points, analog and events of the written file, its trial's frames, its maker
+OWN_GROUPS = ("POINT", "ANALOG", "FORCE_PLATFORM", "EVENT", "TRIAL", "MANUFACTURER", "EZC3D",
+              "ROTATION")
 MAX_CHANNELS = 255  # one dimension of ANALOG:LABELS: more need LABELS2 ..., not written here
 MAX_TEXT = 255  # a text's length is a parameter's first dimension: one byte
 
@@ -47,6 +51,8 @@ class Carried:
     # EVENT's other records, one value an event (Nexus' DESCRIPTIONS, ICON_IDS ...), for the
     # events written when they are the source's: (name, type, value)
     event_parameters: tuple[tuple[str, int, object], ...] = ()
+    # the source's other groups copied whole (SUBJECTS, PROCESSING, EVENT_CONTEXT ...)
+    other_groups: tuple[str, ...] = ()
 
     @property
     def analog_channels(self) -> int:
@@ -78,22 +84,9 @@ class Carried:
             return []
         out = []
         for group in GROUPS:
-            for name, p in self.structure.parameters.get(group, {}).items():
-                if group == "ANALOG" and name in ("USED", "LABELS", "UNITS", "DESCRIPTIONS"):
-                    continue
-                if p.type == -1:
-                    value = p.strings() or [""]
-                else:
-                    numbers = p.numbers()
-                    if p.dims and len(numbers) != int(np.prod(p.dims)):
-                        continue
-                    value = numbers.reshape(p.dims, order="F") if p.dims else numbers[:1]
-                    if p.type == 4:
-                        value = value.astype(np.float64)
-                    if not value.size:
-                        continue
-                out.append((group, name, 4 if p.type == 4 else -1 if p.type == -1 else 2,
-                            value))
+            out += [record for record in _records(self.structure, group)
+                    if group != "ANALOG" or record[1] not in ("USED", "LABELS", "UNITS",
+                                                             "DESCRIPTIONS")]
         descriptions = self.structure.get("ANALOG", "DESCRIPTIONS")
         said = descriptions.strings() if descriptions is not None and \
             descriptions.type == -1 else []
@@ -102,6 +95,17 @@ class Carried:
         out += [("ANALOG", "LABELS", -1, list(self.analog_labels)),
                 ("ANALOG", "DESCRIPTIONS", -1, said),
                 ("ANALOG", "UNITS", -1, list(self.analog_units))]
+        return out
+
+    def other_records(self) -> list[tuple[str, str, int, object]]:
+        """``(group, name, type, value)`` of the other groups kept, texts as printable
+        ASCII (a file's text is data)."""
+        out = []
+        for group in self.other_groups:
+            for g, name, kind, value in _records(self.structure, group):
+                if kind == -1:
+                    value = [_printable(v)[:MAX_TEXT] for v in value]
+                out.append((g, name, kind, value))
         return out
 
     def frames(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
@@ -126,6 +130,28 @@ class Carried:
         return points, values.astype(np.float32)
 
 
+def _records(s: C3DStructure, group: str) -> list[tuple[str, str, int, object]]:
+    """Every parameter of ``group`` as ``(group, name, type, value)`` to write again: a text
+    list, or numbers in their dimensions (bytes as integers); one whose numbers do not
+    fill its dimensions is left out."""
+    out = []
+    for name, p in s.parameters.get(group, {}).items():
+        if p.type == -1:
+            value = p.strings() or [""]
+        else:
+            numbers = p.numbers()
+            if p.dims and len(numbers) != int(np.prod(p.dims)):
+                continue
+            value = numbers.reshape(p.dims, order="F") if p.dims else numbers[:1]
+            if p.type == 4:
+                value = value.astype(np.float64)
+            if not value.size:
+                continue
+        out.append((group, p.spelled or name, 4 if p.type == 4 else -1 if p.type == -1 else 2,
+                    value))
+    return out
+
+
 def _unsigned(s: C3DStructure) -> bool:
     fmt = s.get("ANALOG", "FORMAT")
     return fmt is not None and fmt.type == -1 and \
@@ -137,4 +163,4 @@ def _printable(text: str) -> str:
     return "".join(ch if 0x20 <= ord(ch) < 0x7F else "?" for ch in text)
 
 
-__all__ = ["Carried", "GROUPS", "MAX_CHANNELS", "MAX_TEXT"]
+__all__ = ["Carried", "GROUPS", "MAX_CHANNELS", "MAX_TEXT", "OWN_GROUPS"]

@@ -143,6 +143,9 @@ def _lend(c, carried, angles: Sequence[str]) -> None:
     if "EVENT" in par:
         for name, kind, value in carried.event_parameters:
             _set(par, "EVENT", name, kind, value)
+    for group, name, kind, value in carried.other_records():  # ours stand (PROCESSING ...)
+        if name.upper() not in {n.upper() for n in par.get(group, {})}:
+            _set(par, group, name, kind, value)
     channels = carried.analog_channels
     if not channels:
         return

@@ -50,6 +50,7 @@ class Parameter:
     data: bytes
     offset: int  # byte offset of the record in the file
     processor: int
+    spelled: str = ""  # the name as the file writes it (``name`` is its upper case)
 
     def numbers(self) -> np.ndarray:
         """The values, flat in file order: int64 for bytes and integers, float64 for floats."""
@@ -153,7 +154,7 @@ class _Walk:
         self.data_start = data_start
         self.order = ">" if processor == MIPS else "<"
         self.groups: dict[int, str] = {}
-        self.records: list[tuple[int, str, int, tuple[int, ...], bytes, int]] = []
+        self.records: list[tuple[int, str, int, tuple[int, ...], bytes, int, str]] = []
         self.layout: list[tuple[int, int]] = []
         self.warnings: list[str] = []
         self.end = 4  # where the records end (relative to the section start)
@@ -182,7 +183,8 @@ class _Walk:
             raw_name = buf[pos + 2 : pos + 2 + nchars]
             if not all(0x20 <= c < 0x7F for c in raw_name):
                 raise self.fail(pos, f"record name {raw_name!r} is not text")
-            name = raw_name.decode("ascii").upper()
+            spelled = raw_name.decode("ascii")
+            name = spelled.upper()
             name_end = pos + 2 + nchars
             offset = struct.unpack_from(self.order + "H", buf, name_end)[0]
             body = name_end + 2
@@ -218,7 +220,7 @@ class _Walk:
                     rec_end = name_end + offset
                 self.need(pos, rec_end, f"parameter {name}")
                 self.records.append((gid, name, ptype, dims, bytes(buf[values_at:values_end]),
-                                     self.base + pos))
+                                     self.base + pos, spelled))
             self.layout.append((self.base + pos, abs(gid)))
             self.end = rec_end
             if offset == 0:
@@ -234,7 +236,7 @@ class _Walk:
         params: dict[str, dict[str, Parameter]] = {g: {} for g in self.groups.values()}
         orphans: dict[int, list[str]] = {}
         twice: dict[str, list[str]] = {}
-        for gid, name, ptype, dims, data, at in self.records:
+        for gid, name, ptype, dims, data, at, spelled in self.records:
             group = self.groups.get(gid)
             if group is None:
                 orphans.setdefault(gid, []).append(name)
@@ -242,7 +244,8 @@ class _Walk:
             if name in params[group]:
                 twice.setdefault(group, []).append(name)
                 continue
-            params[group][name] = Parameter(group, name, ptype, dims, data, at, self.processor)
+            params[group][name] = Parameter(group, name, ptype, dims, data, at, self.processor,
+                                            spelled)
         for gid, names in orphans.items():
             self.warnings.append(f"{len(names)} parameter(s) of undefined group {gid} ignored "
                                  f"({', '.join(names[:4])}{' ...' if len(names) > 4 else ''})")

@@ -1,13 +1,17 @@
 """What a fitted C3D keeps of its recording, beside our points (docs/model.md, the C3D layout).
 
 Kept, unchanged: the markers (in mm, the file's unit), every analog channel,
-the FORCE_PLATFORM group; the events travel with the animation (its EVENT
-group), so the recording's EVENT group is not copied again. Left out unless
+the FORCE_PLATFORM group, and the groups no writer of ours makes (SUBJECTS,
+PROCESSING with the subject's measurements, EVENT_CONTEXT, a vendor's own; a
+PROCESSING entry a calibration of ours wrote stands); the events travel with
+the animation (its EVENT group), so the recording's EVENT group is not copied
+again; POINT, TRIAL and MANUFACTURER are the written file's own. Left out unless
 ``outputs``: the recording's own model outputs, which a fit of ours does not
 redo and which would stand beside our angles as if they agreed: the points
 POINT's type lists name (ANGLES, FORCES, MOMENTS, POWERS, SCALARS, REACTIONS),
 Plug-in Gait's segment points (a stem's origin and its anterior, lateral and
-proximal points, ``PELO PELA PELL PELP``) and its centre of mass.
+proximal points, ``PELO PELA PELL PELP``), its centre of mass, and Nexus'
+ANALYSIS group (the trial's gait parameters).
 
 A label of ours (the 15 joint centres, the angles written) wins over the
 recording's point of the same name, whatever its case: ours are what the file
@@ -24,7 +28,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..c3d.carried import MAX_CHANNELS, MAX_TEXT, Carried
+from ..c3d.carried import MAX_CHANNELS, MAX_TEXT, OWN_GROUPS, Carried
 from ..c3d.reader import METRES, describe, unique_labels
 from ..errors import ArmsAnimationError
 
@@ -32,6 +36,7 @@ MAX_KEPT_LABEL = 32  # Vicon's own labels run to 32; the writer's 16 is for ours
 SEGMENT_POINTS = "OALP"  # Plug-in Gait's origin, anterior, lateral, proximal of a segment
 CENTRE_OF_MASS = ("CENTREOFMASS", "CENTREOFMASSFLOOR")
 EVENT_RECORDS = ("DESCRIPTIONS", "SUBJECTS", "ICON_IDS", "GENERIC_FLAGS")  # one value an event
+OUTPUT_GROUPS = ("ANALYSIS",)  # Nexus' gait parameters of the recording: an output too
 _OUTPUT_KINDS = ("angle", "force", "moment", "power", "scalar", "reaction")
 _UNIT_NAMES = {"force": "FORCE_UNITS", "moment": "MOMENT_UNITS", "power": "POWER_UNITS",
                "scalar": "SCALAR_UNITS", "reaction": "REACTION_UNITS"}
@@ -115,7 +120,9 @@ def kept_recording(source: str | os.PathLike, ours: Sequence[str], options: Keep
         warnings.append(f"{s.path}: its {s.analog_channels} analog channels are not kept "
                         f"(the fitted file holds at most {MAX_CHANNELS})")
     per_event = _event_parameters(s, events)
-    if not columns and not analog and not per_event:
+    others = tuple(group for group in s.parameters if group.upper() not in OWN_GROUPS
+                   and (options.outputs or group.upper() not in OUTPUT_GROUPS))
+    if not columns and not analog and not per_event and not others:
         return None, tuple(warnings)
     units = tuple((kind, _unit(s, kind, fields["units"], types))
                   for kind in _OUTPUT_KINDS[1:] if kind in kinds)
@@ -123,7 +130,8 @@ def kept_recording(source: str | os.PathLike, ours: Sequence[str], options: Keep
                       tuple(factors), units, tuple(_printable(a)[:MAX_TEXT] for a in
                                                    fields["analog_labels"]),
                       tuple(_printable(a)[:MAX_TEXT] for a in fields["analog_units"]), analog,
-                      abs(s.scale) * METRES[fields["point_units"]] * 1000.0, per_event)
+                      abs(s.scale) * METRES[fields["point_units"]] * 1000.0, per_event,
+                      others)
     return carried, tuple(warnings)
 
 
