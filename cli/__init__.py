@@ -20,6 +20,7 @@ from collections.abc import Sequence
 from importlib import import_module
 
 from ..core.errors import ArmsAnimationError
+from ..core.version import version
 
 EXIT_BAD_INPUT = 2
 EXIT_WRITE_FAILED = 1
@@ -33,24 +34,6 @@ COMMANDS = ("generate", "info", "demo", "fit", "compare", "render", "view", "exp
 class Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # one line, exit 2, like every other bad input
         self.exit(EXIT_BAD_INPUT, f"error: {message} (see {self.prog} --help)\n")
-
-
-def version() -> str:
-    """The version in ``blender_manifest.toml`` (the one Blender shows), else the wheel's."""
-    import tomllib
-    from pathlib import Path
-
-    manifest = Path(__file__).resolve().parent.parent / "blender_manifest.toml"
-    try:
-        return tomllib.loads(manifest.read_text(encoding="utf-8"))["version"]
-    except (OSError, KeyError, ValueError):
-        from importlib.metadata import PackageNotFoundError
-        from importlib.metadata import version as installed
-
-        try:
-            return installed("arms-animation")
-        except PackageNotFoundError:
-            return "unknown"
 
 
 class _Version(argparse.Action):

@@ -76,6 +76,6 @@ def _open(output: Path) -> bool:
 
 
 def _version() -> str:
-    from . import version
+    from ..core.version import version
 
     return version()

@@ -16,6 +16,7 @@ from btk_check import BTKRefuses, btk_warnings
 from folders import SAMPLES, snapshot
 
 from arms_animation.core.c3d import read_c3d, write_c3d
+from arms_animation.core.c3d.writer import MAX_DESCRIPTION
 from arms_animation.core.errors import ArmsAnimationError
 from arms_animation.core.skeleton import DESCRIPTIONS, LABELS
 
@@ -139,6 +140,25 @@ def test_parameters_follow_the_spec(tmp_path):
     assert "ANGLES" not in p["POINT"]  # no angles given, none listed
 
 
+def test_the_file_names_its_maker_and_version(tmp_path):
+    """MANUFACTURER, as capture software fills it: Mokka and BTK show who wrote the file."""
+    from arms_animation.core.version import version
+
+    out = tmp_path / "made.c3d"
+    write_c3d(out, _motion(3), 50)
+    made = _ezc3d(out)["parameters"]["MANUFACTURER"]
+    assert made["COMPANY"]["value"] == ["Arms Animation"]
+    assert made["SOFTWARE"]["value"] == ["arms-animation"]
+    manifest = (Path(__file__).resolve().parents[1] / "blender_manifest.toml").read_text()
+    assert f'version = "{version()}"' in manifest
+    with open(out, "rb") as handle, warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "no analog data": none was written
+        assert c3d.Reader(handle).get("MANUFACTURER:VERSION_LABEL").string_value.strip() \
+            == version()
+    assert read_c3d(out).parameter("MANUFACTURER", "SOFTWARE") == ["arms-animation"]
+    assert btk_warnings(out) == []
+
+
 def test_angles_follow_the_positions_as_plug_in_gait_has_them(tmp_path):
     pos, angles = _motion(30), _angles(30)
     out = tmp_path / "angles.c3d"
@@ -227,11 +247,22 @@ def _last_record_pointer_zeroed(src: Path, dst: Path) -> None:
 
 
 def test_the_btk_check_sees_the_warning_earlier_versions_caused(tmp_path):
-    out = tmp_path / "long.c3d"
-    write_c3d(out, _long(70_000, points=15), 100)
-    old = tmp_path / "old.c3d"
-    _last_record_pointer_zeroed(out, old)
-    assert any("number of blocks" in w for w in btk_warnings(old))
+    """BTK warned where the uncounted last record's body crossed into the section's last
+    block: only some layouts do, as the records' lengths fall, so layouts are tried (the
+    section's length moved a byte or a point at a time) until one does; the check must
+    see it there, and our own file never has it."""
+    out, old = tmp_path / "new.c3d", tmp_path / "old.c3d"
+    for points in range(2, 40):
+        for length in range(MAX_DESCRIPTION + 1):
+            said = [""] * points
+            said[0] = "x" * length
+            write_c3d(out, _long(10, points=points), 100, descriptions=said,
+                      labels=[f"P{k}" for k in range(points)])
+            assert btk_warnings(out) == []
+            _last_record_pointer_zeroed(out, old)
+            if any("number of blocks" in w for w in btk_warnings(old)):
+                return
+    pytest.fail("no layout made the earlier versions' warning")
 
 
 # What BTK says of the shared samples (their README): the check must agree.
@@ -366,6 +397,7 @@ _FULL_DISK = """
 import resource, signal, sys
 import numpy as np
 from arms_animation.core.c3d import read_c3d, write_c3d
+from arms_animation.core.c3d.writer import MAX_DESCRIPTION
 from arms_animation.core.errors import ArmsAnimationError
 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails with EFBIG
 resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))

@@ -329,8 +329,9 @@ def _group(path, group: str) -> dict:
 
 def test_the_subject_and_its_measurements_survive_the_fit(pig_fits):
     """SUBJECTS, PROCESSING (the subject's measurements) and EVENT_CONTEXT come over whole,
-    as ezc3d, the c3d package and our reader see them; MANUFACTURER (who made the file)
-    and Nexus' ANALYSIS (the trial's gait parameters, an output) do not, by default."""
+    as ezc3d, the c3d package and our reader see them; MANUFACTURER says who made the
+    fitted file (us), and Nexus' ANALYSIS (the trial's gait parameters, an output) comes
+    only with the outputs."""
     out = pig_fits["default"]
     for group in ("SUBJECTS", "PROCESSING", "EVENT_CONTEXT"):
         was = _group(PIG, group)
@@ -341,7 +342,8 @@ def test_the_subject_and_its_measurements_survive_the_fit(pig_fits):
     with open(out, "rb") as handle:
         body_mass = c3d.Reader(handle).get("PROCESSING:BODYMASS").float_value
     assert body_mass == pytest.approx(_group(PIG, "PROCESSING")["Bodymass"][0])
-    assert _group(out, "MANUFACTURER") == {} and _group(PIG, "MANUFACTURER")
+    assert _group(out, "MANUFACTURER")["SOFTWARE"] == ["arms-animation"]
+    assert _group(PIG, "MANUFACTURER")["SOFTWARE"] != ["arms-animation"]
     assert _group(out, "ANALYSIS") == {} and _group(PIG, "ANALYSIS")
     assert _group(pig_fits["outputs"], "ANALYSIS") == _group(PIG, "ANALYSIS")
     assert _group(pig_fits["none"], "SUBJECTS") == {}

@@ -38,6 +38,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..errors import ArmsAnimationError
+from ..version import version
 from .format import BLOCK, inspect_c3d
 
 HEADER_FRAME_LIMIT = 65535  # the header's frame fields are 16-bit
@@ -114,6 +115,9 @@ def _one_frame(labels, descriptions, fps, frames, first_frame, screen, angles, e
                                                  [seconds for _, _, seconds in events]]))
     for name, value in (processing or {}).items():  # as Nexus keeps a subject's values
         put("PROCESSING", name, _FLOAT, np.array([value]))
+    put("MANUFACTURER", "COMPANY", _TEXT, ["Arms Animation"])  # who wrote the file
+    put("MANUFACTURER", "SOFTWARE", _TEXT, ["arms-animation"])
+    put("MANUFACTURER", "VERSION_LABEL", _TEXT, [version()])
     put("TRIAL", "ACTUAL_START_FIELD", _INT, np.array(_words(first_frame)))
     put("TRIAL", "ACTUAL_END_FIELD", _INT, np.array(_words(first_frame)))  # one frame
     return c

@@ -5,8 +5,8 @@ the FORCE_PLATFORM group, and the groups no writer of ours makes (SUBJECTS,
 PROCESSING with the subject's measurements, EVENT_CONTEXT, a vendor's own; a
 PROCESSING entry a calibration of ours wrote stands); the events travel with
 the animation (its EVENT group), so the recording's EVENT group is not copied
-again; POINT and TRIAL are the written file's own, and the recording's
-MANUFACTURER would name the capture software as its maker. Left out unless
+again; POINT, TRIAL and MANUFACTURER (who wrote the file) are the written
+file's own. Left out unless
 ``outputs``: the recording's own model outputs, which a fit of ours does not
 redo and which would stand beside our angles as if they agreed: the points
 POINT's type lists name (ANGLES, FORCES, MOMENTS, POWERS, SCALARS, REACTIONS),
