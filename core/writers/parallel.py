@@ -27,22 +27,22 @@ def cores() -> int:
 
 
 @functools.cache
-def _pool(workers: int) -> ThreadPoolExecutor:
-    return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="arms-animation")
+def _pool() -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=cores(), thread_name_prefix="arms-animation")
 
 
-def in_order(work: Callable[[Item], Result], items: Iterable[Item],
-             workers: int | None = None) -> Iterator[Result]:
-    """``work(item)`` for each item on ``workers`` threads (every core), yielded in the
-    items' order. An error in ``work`` is raised here, at its item."""
-    workers = cores() if workers is None else workers
-    if workers < 1 or cores() == 1:
+def in_order(work: Callable[[Item], Result], items: Iterable[Item]) -> Iterator[Result]:
+    """``work(item)`` for each item, on every core, yielded in the items' order (at most
+    one more item in flight than there are cores). An error in ``work`` is raised here,
+    at its item."""
+    workers = cores()
+    if workers == 1:
         yield from map(work, items)
         return
     pending: deque = deque()
     try:
         for item in items:
-            pending.append(_pool(workers).submit(work, item))
+            pending.append(_pool().submit(work, item))
             if len(pending) > workers:
                 yield pending.popleft().result()
         while pending:
