@@ -74,11 +74,11 @@ class FileMotion:
     lab: np.ndarray  # (3, 3): lab -> file
     offsets: np.ndarray  # (15, 3) metres, in the file's frame
     warnings: tuple[str, ...]
+    good: np.ndarray  # (frames, 15): a sample fitted and its articulation finite
 
     def blocks(self, size: int = BLOCK) -> Iterator[Block]:
         a = self.animation
-        valid = _valid(a)
-        good = valid & np.isfinite(a.articulations).all(axis=2)
+        valid, good = _valid(a), self.good
         root = np.zeros((a.frames, 3)) if a.root is None else np.asarray(a.root, float)
         root_good = good[:, 0] & np.isfinite(root).all(axis=1)
         # before a joint's first good frame: that frame's pose (none at all: the neutral)
@@ -112,7 +112,7 @@ class FileMotion:
     def _angles(self, start: int, stop: int) -> np.ndarray:
         """Degrees (n, 15, 3) of frames ``start:stop``; junk where a sample is not good."""
         q = np.array(self.animation.articulations[start:stop], dtype=float)
-        q[~np.isfinite(q).all(axis=-1)] = (1.0, 0.0, 0.0, 0.0)
+        q[~_finite4(q)] = (1.0, 0.0, 0.0, 0.0)
         q /= np.linalg.norm(q, axis=-1, keepdims=True)
         # M R M^T for every joint: the quaternion's vector part turned by M ...
         turned = np.stack((q[..., 0], q[..., 1], q[..., 3], -q[..., 2]), axis=-1)
@@ -132,7 +132,7 @@ def file_motion(animation: Animation) -> FileMotion:
     """The animation ready to write; refuses one with no frames; the gaps' one warning."""
     if animation.frames == 0:
         raise ArmsAnimationError(f"{animation.name}: the motion has no frames to write")
-    good = _valid(animation) & np.isfinite(animation.articulations).all(axis=2)
+    good = _good(animation)
     bad = (~good).sum(axis=0)
     carried = [f"{LABELS[j]} {counted(int(n), 'frame')}" for j, n in enumerate(bad) if n]
     warnings = tuple(animation.warnings)
@@ -140,7 +140,19 @@ def file_motion(animation: Animation) -> FileMotion:
         warnings += (f"{', '.join(carried)}: left out by the fit, written as the last good "
                      "pose (these formats have no gaps)",)
     return FileMotion(animation, lab_to_file(animation.screen),
-                      np.asarray(animation.offsets, float) @ MODEL_TO_FILE.T, warnings)
+                      np.asarray(animation.offsets, float) @ MODEL_TO_FILE.T, warnings, good)
+
+
+def _good(animation: Animation) -> np.ndarray:
+    """``(frames, 15)``: fitted, and its articulation finite."""
+    return _valid(animation) & _finite4(animation.articulations)
+
+
+def _finite4(q: np.ndarray) -> np.ndarray:
+    """All four components finite, written out: numpy's reductions over an axis of four
+    cost several times more."""
+    finite = np.isfinite(q)
+    return finite[..., 0] & finite[..., 1] & finite[..., 2] & finite[..., 3]
 
 
 def _valid(animation: Animation) -> np.ndarray:
