@@ -31,7 +31,7 @@ import numpy as np
 from timing import best, verdict
 
 FRAMES = 100_000
-FORMATS = tuple(sys.argv[1:]) or ("bvh", "trc", "mot", "csv")
+FORMATS = ("bvh", "trc", "mot", "csv")
 RUNS = 5
 SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "PiG_Motion-FlatFoot-Full.c3d"
 
@@ -96,7 +96,7 @@ def spread(values: list[float]) -> str:
     return f"{statistics.median(values):.2f} ({min(values):.2f}-{max(values):.2f})"
 
 
-def main() -> None:
+def main(formats: tuple[str, ...] = FORMATS) -> None:
     animation = long_walk()
     print(f"{FRAMES} frames ({FRAMES / animation.fps:g} s at {animation.fps:g} Hz), "
           f"{RUNS} runs each, a new file each run; median (min-max)")
@@ -104,7 +104,7 @@ def main() -> None:
           f"{'MB':>7}{'peak MB':>9}{'x file':>7}  target")
     with tempfile.TemporaryDirectory() as folder:
         folder = Path(folder)
-        for kind in FORMATS:
+        for kind in formats:
             write = writer(kind)
 
             def fresh(k: int, kind=kind, write=write) -> None:
@@ -165,5 +165,5 @@ def ik_against_fit() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tuple(sys.argv[1:]) or FORMATS)  # e.g. ``export_speed.py csv``: that format alone
     ik_against_fit()

@@ -11,6 +11,8 @@ what everything else calls; the tests hold the two to 1e-9 m.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from . import quaternion as quat
@@ -129,14 +131,26 @@ def component_major(articulations: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(articulations, dtype=float).transpose(1, 2, 0))
 
 
-def global_turns(own: np.ndarray) -> np.ndarray:
-    """Each node's global rotation alone, ``(15, 4, frames)``, from the articulations
-    given component-major (:func:`component_major`); no positions are made."""
-    turn: list[tuple[np.ndarray, ...]] = []
-    for i, parent in enumerate(PARENT_INDEX):
-        mine = tuple(own[i])
-        turn.append(mine if parent < 0 else quat.multiply_components(turn[parent], mine))
-    return np.array(turn)
+def lab_turns(own: np.ndarray) -> Callable[[int], tuple[np.ndarray, ...]]:
+    """Node index -> its turn in the lab (w, x, y, z), from the articulations given
+    component-major (:func:`component_major`), composed down the tree on first use and
+    kept: no positions are made, and a caller that needs five nodes composes five."""
+    memo: dict[int, tuple[np.ndarray, ...]] = {}
+
+    def turn(node: int) -> tuple[np.ndarray, ...]:
+        # up to the nearest node composed already, then down (a loop, not a recursion: a
+        # function calling itself through its closure is a cycle, which would keep every
+        # block's turns in memory until the garbage collector ran)
+        path, i = [], node
+        while i >= 0 and i not in memo:
+            path.append(i)
+            i = PARENT_INDEX[i]
+        for j in reversed(path):
+            mine = tuple(own[j])
+            memo[j] = mine if PARENT_INDEX[j] < 0 else \
+                quat.multiply_components(memo[PARENT_INDEX[j]], mine)
+        return memo[node]
+    return turn
 
 
 def neutral_positions(node_offsets: np.ndarray) -> np.ndarray:

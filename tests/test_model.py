@@ -139,3 +139,27 @@ def test_segment_lengths_survive_any_rotation():
         if parent >= 0:
             lengths = np.linalg.norm(p[:, i] - p[:, parent], axis=1)
             assert np.allclose(lengths, np.linalg.norm(offsets[i]))
+
+
+def test_lab_turns_are_the_evaluators_and_leave_nothing_for_the_garbage_collector():
+    """The turns composed on demand are the evaluator's global rotations, and dropping the
+    composer frees them at once: a cycle would keep every block's turns until the garbage
+    collector ran (a long export's memory doubled so)."""
+    import gc
+
+    rng = np.random.default_rng(5)
+    q = rng.normal(size=(50, len(skeleton.NODES), 4))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    _, turns = model.evaluate(q, np.zeros((len(skeleton.NODES), 3)))
+    turn = model.lab_turns(model.component_major(q))
+    for node in reversed(range(len(skeleton.NODES))):
+        assert np.allclose(np.stack(turn(node), axis=-1), turns[:, node], atol=1e-12)
+    gc.collect()
+    gc.disable()
+    try:
+        composer = model.lab_turns(model.component_major(q))
+        composer(len(skeleton.NODES) - 1)
+        del composer
+        assert gc.collect() == 0
+    finally:
+        gc.enable()

@@ -93,10 +93,10 @@ LABELS: tuple[str, ...] = tuple(
 ) + tuple(f"{letter}{ABS_ANKLE}" for _, letter in SIDES)
 
 
-def output_angles(output: Output, side: str, parent: np.ndarray, child: np.ndarray,
-                  raw: Angles | None = None) -> np.ndarray:
+def output_angles(output: Output, side: str, parent: np.ndarray, child: np.ndarray
+                  ) -> np.ndarray:
     """``(frames, 3)`` degrees of one output on one side, from the two segment frames."""
-    return entry_angles(output, side, relative_entries(parent, child), raw)
+    return entry_angles(output, side, relative_entries(parent, child))
 
 
 def entry_angles(output: Output, side: str, m: Entries, raw: Angles | None = None

@@ -90,11 +90,6 @@ def decompose(sequence: str, m: Entries) -> Angles:
     return {"YXZ": _yxz, "XYZ": _xyz}[sequence](m)
 
 
-def cardan(sequence: str, parent: np.ndarray, child: np.ndarray) -> Angles:
-    """The Cardan angles (radians, three arrays) of ``parentᵀ · child`` in ``sequence``."""
-    return decompose(sequence, relative_entries(parent, child))
-
-
 SEQUENCES = ("YXZ", "XYZ")
 
 

@@ -21,8 +21,8 @@ import numpy as np
 
 from .. import quaternion as quat
 from ..leaves import SOURCES as LEAF_SOURCES
-from ..model import component_major
-from ..skeleton import INDEX, PARENT_INDEX, PARENTS, side
+from ..model import component_major, lab_turns
+from ..skeleton import INDEX, PARENTS, side
 from .outputs import (
     ABS_ANKLE,
     BODY_SEGMENTS,
@@ -137,7 +137,7 @@ def tree_angles(articulations: np.ndarray, up: np.ndarray,
     own = component_major(articulations)
     out: dict[str, np.ndarray] = {}
     with np.errstate(invalid="ignore"):
-        turns = _lab_turns(own)
+        turns = lab_turns(own)
         g = progression
         if g is None:
             g = tree_progression(_frame_of(turns(INDEX["back"]), AXES["back"]),
@@ -154,19 +154,6 @@ def tree_angles(articulations: np.ndarray, up: np.ndarray,
         for side_, letter in SIDES:  # z_tibia . z_foot: the ankle's entry (2, 2)
             out[f"{letter}{ABS_ANKLE}"] = abs_ankle_of(_entries(ankle, side_, own, turns, g)(2, 2))
     return out
-
-
-def _lab_turns(own: np.ndarray) -> Callable[[int], tuple[np.ndarray, ...]]:
-    """Node index -> its turn in the lab (w, x, y, z), composed down the tree on first use:
-    the progression's outputs need five nodes' turns, not fifteen."""
-    memo: dict[int, tuple[np.ndarray, ...]] = {}
-
-    def turn(i: int) -> tuple[np.ndarray, ...]:
-        if i not in memo:
-            parent, mine = PARENT_INDEX[i], tuple(own[i])
-            memo[i] = mine if parent < 0 else quat.multiply_components(turn(parent), mine)
-        return memo[i]
-    return turn
 
 
 def _entries(output: Output, side_: str, own: np.ndarray,

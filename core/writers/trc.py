@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import quaternion as quat
-from ..model import component_major, global_turns
+from ..model import component_major, lab_turns
 from ..pipeline import Animation
 from ..skeleton import LABELS
 from . import text
@@ -56,7 +56,8 @@ def axis_points(animation: Animation, start: int = 0, stop: int | None = None) -
     art[~np.isfinite(art).all(axis=2)] = (1.0, 0.0, 0.0, 0.0)
     nodes = [node for _, node, _ in axis_markers()]
     places = np.array([place for _, _, place in axis_markers()]).T[..., None]  # (3, m, 1)
-    turns = global_turns(component_major(art))[nodes].transpose(1, 0, 2)  # (4, markers, n)
+    turn = lab_turns(component_major(art))
+    turns = np.array([turn(node) for node in nodes]).transpose(1, 0, 2)  # (4, markers, n)
     points = np.stack(quat.rotate_components(turns, places), axis=-1).transpose(1, 0, 2)
     points += animation.positions[span][:, nodes]
     if animation.valid is not None:
